@@ -1,0 +1,571 @@
+"""MuJoCo MJCF from a `FrogSpec`: one self-contained file, compiled before it
+is handed out.
+
+    compiled = build_model(presets.paper_frog(), mode="muscle")
+    compiled.xml        # MJCF text (no external files)
+    compiled.model      # mujoco.MjModel
+    compiled.layout     # ControlLayout: where a controller reads and writes
+    write_mjcf(compiled, "frog.xml")
+
+What the MJCF holds:
+- one body per `Body`, nested as the joint tree (the root has a free joint),
+  an ellipsoid geom each; hinge joints with their ranges; collisions only
+  between the bodies and the floor (a frog's folded limbs overlap);
+- `muscle` mode: each muscle a spatial tendon through its sites (wrapping
+  cylinders where given) driven by a `general` actuator whose affine gain is
+  derived from `muscle.unclamped_pull` (pull only: forcerange [-max, 0]);
+- `skeleton` mode: a position servo on every hinge; ctrl in [-1, 1] maps
+  onto the joint's range inside the actuator (gain and bias), torque capped
+  by `HingeJoint.servo_max_torque_nm` or, unset, by what the muscles crossing
+  the joint can exert, so both modes are equally strong;
+- sensors for all a controller reads (the light in each eye's frame, torso
+  velocity, joint angles, head position), a site at the light, and a keyframe
+  `initial` with the joints at their initial angles, standing on the floor.
+
+Sharp edges: `build_model` validates first and raises
+`validation.ModelError` for a person's mistake; a MuJoCo error after that is a
+bug of this module and is raised as `MJCFBuildError` with the XML's line.
+Natural lengths left unset are measured in the initial pose, so they depend
+on `initial_angle_rad`.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from .geometry import normalized, quat_between_frames, quat_to_matrix, to_local
+from .model import FrogSpec, mirror_name, side_of_name, write_text_atomically
+from .muscle import MuscleLaw, actuator_force_range, affine_gain
+from .validation import check
+
+# Pull of a stretched muscle, as a multiple of U, when the muscle leaves
+# max_pull_n unset: eccentric force of real muscle tops out near 1.5-2 x
+# isometric.
+DEFAULT_MAX_PULL_PER_U = 2.0
+# A servo reaches its torque cap at this angle error (rad).
+SERVO_FULL_TORQUE_ERROR_RAD = 0.2
+# kp is also capped so that sqrt(kp / I) * timestep stays below this: the
+# position term is integrated explicitly, the damping term implicitly.
+SERVO_STABILITY_LIMIT = 0.5
+# Damping ratio of the servos (1 = critical, at the initial pose's inertia).
+SERVO_DAMPING_RATIO = 1.0
+# Rotor-like inertia added to every hinge (kg m^2): keeps the lightest
+# segments (toes, hands) stable at the physics step; small next to the
+# segments' own inertia about the joint.
+JOINT_ARMATURE_KG_M2 = 2e-6
+# Servo torque for a joint no muscle crosses, when unset (N m).
+UNCROSSED_SERVO_TORQUE_NM = 0.05
+FLOOR_NAME = "floor"
+
+
+class MJCFBuildError(RuntimeError):
+    """MuJoCo refused an MJCF this module wrote (a bug here, not the user's)."""
+
+
+@dataclass(frozen=True)
+class ControlLayout:
+    """Where a controller reads and writes in the compiled model (indices into
+    it). See docs/core_api.md."""
+
+    mode: str
+    control_step_s: float
+    substeps: int
+    episode_steps: int
+    actuator_names: tuple[str, ...]
+    actuator_sides: tuple[str, ...]
+    actuator_partner: tuple[int, ...]
+    ctrl_range: np.ndarray
+    joint_names: tuple[str, ...]
+    joint_sides: tuple[str, ...]
+    joint_qposadr: tuple[int, ...]
+    eye_sensor_adr: tuple[int, int]
+    velocity_sensor_adr: int
+    head_sensor_adr: int
+    joint_sensor_adr: tuple[int, ...]
+    light_position_m: np.ndarray
+    initial_key: int
+    foot_geom_ids: tuple[int, ...]
+    floor_geom_id: int
+    body_names: tuple[str, ...]
+    body_ids: tuple[int, ...]
+    head_body_id: int
+    root_body_id: int
+
+    def output_actuators(self, symmetric: bool) -> tuple[tuple[int, ...], ...]:
+        """One entry per network output: the actuator ids it drives. Symmetric:
+        a left actuator with its right partner (left first), a centre one
+        alone; otherwise every actuator alone."""
+        if not symmetric:
+            return tuple((i,) for i in range(len(self.actuator_names)))
+        groups = []
+        for index, side in enumerate(self.actuator_sides):
+            if side == "left":
+                groups.append((index, self.actuator_partner[index]))
+            elif side == "centre":
+                groups.append((index,))
+        return tuple(groups)
+
+    def input_joint_qposadr(self, symmetric: bool) -> tuple[int, ...]:
+        """qpos addresses of the joint angles a network reads: one side's
+        (left and centre) when symmetric, every hinge otherwise."""
+        if not symmetric:
+            return self.joint_qposadr
+        return tuple(
+            adr for adr, side in zip(self.joint_qposadr, self.joint_sides, strict=True)
+            if side != "right"
+        )
+
+
+@dataclass(frozen=True)
+class CompiledFrog:
+    xml: str
+    model: mujoco.MjModel
+    layout: ControlLayout
+    natural_lengths_m: dict[str, float]
+    servo_max_torques_nm: dict[str, float]
+
+
+def light_angles(position_in_eye_frame) -> np.ndarray:
+    """(..., 3) light positions in an eye frame -> (..., 2): horizontal angle
+    atan2(y, x) and vertical angle atan2(z, hypot(x, y)), radians."""
+    p = np.asarray(position_in_eye_frame, dtype=float)
+    horizontal = np.arctan2(p[..., 1], p[..., 0])
+    vertical = np.arctan2(p[..., 2], np.hypot(p[..., 0], p[..., 1]))
+    return np.stack([horizontal, vertical], axis=-1)
+
+
+def muscle_law(spec: FrogSpec, muscle_name: str, natural_length_m: float) -> MuscleLaw:
+    muscle = spec.muscle(muscle_name)
+    max_pull = muscle.max_pull_n
+    if max_pull is None:
+        max_pull = DEFAULT_MAX_PULL_PER_U * muscle.max_force_n
+    return MuscleLaw(
+        elastic_k_per_m=muscle.elastic_k_per_m,
+        viscous_b_s_per_m=muscle.viscous_b_s_per_m,
+        natural_length_m=natural_length_m,
+        max_force_n=muscle.max_force_n,
+        max_pull_n=max_pull,
+    )
+
+
+def build_model(spec: FrogSpec, mode: str | None = None) -> CompiledFrog:
+    """Validate, write and compile the MJCF of `spec` in `mode` (default: the
+    spec's control mode)."""
+    check(spec)
+    mode = spec.control_mode if mode is None else mode
+    if mode not in ("muscle", "skeleton"):
+        raise ValueError(f"control mode {mode!r}; use 'muscle' or 'skeleton'")
+    writer = _Writer(spec)
+    # First pass: the skeleton with every muscle's tendon but no actuator, to
+    # measure natural lengths, moment arms, inertia and the floor clearance
+    # in the initial pose.
+    probe = _compile(writer.write(mode="probe"))
+    measured = _measure(spec, probe)
+    xml = writer.write(mode=mode, measured=measured)
+    model = _compile(xml)
+    layout = _layout(spec, model, mode)
+    return CompiledFrog(
+        xml=xml,
+        model=model,
+        layout=layout,
+        natural_lengths_m=measured.natural_lengths_m,
+        servo_max_torques_nm=measured.servo_torques_nm,
+    )
+
+
+def write_mjcf(compiled: CompiledFrog, path) -> Path:
+    """Write the compiled MJCF atomically (an existing file is replaced only
+    by a complete new one)."""
+    path = Path(path)
+    write_text_atomically(path, compiled.xml)
+    return path
+
+
+def initial_data(compiled: CompiledFrog) -> mujoco.MjData:
+    """An MjData reset to the initial keyframe, forward dynamics computed."""
+    data = mujoco.MjData(compiled.model)
+    mujoco.mj_resetDataKeyframe(compiled.model, data, compiled.layout.initial_key)
+    mujoco.mj_forward(compiled.model, data)
+    return data
+
+
+# --- implementation ---------------------------------------------------------
+
+
+@dataclass
+class _Measured:
+    natural_lengths_m: dict[str, float]
+    servo_torques_nm: dict[str, float]
+    servo_kp: dict[str, float]
+    servo_kv: dict[str, float]
+    key_qpos: np.ndarray
+
+
+def _compile(xml: str) -> mujoco.MjModel:
+    try:
+        return mujoco.MjModel.from_xml_string(xml)
+    except ValueError as error:
+        raise MJCFBuildError(f"MuJoCo rejected the generated MJCF: {error}") from error
+
+
+def _fmt(values) -> str:
+    return " ".join(f"{float(v):.12g}" for v in np.atleast_1d(values))
+
+
+def _site_name(muscle_name: str, index: int) -> str:
+    return f"{muscle_name}/{index}"
+
+
+class _Writer:
+    def __init__(self, spec: FrogSpec):
+        self.spec = spec
+        self.bodies = {b.name: b for b in spec.bodies}
+        self.children: dict[str, list[str]] = {b.name: [] for b in spec.bodies}
+        self.joint_of_child = {j.child: j for j in spec.joints}
+        for joint in spec.joints:
+            self.children[joint.parent].append(joint.child)
+        for body in spec.bodies:
+            if body.welded_to is not None:
+                self.children[body.welded_to].append(body.name)
+        parented = set(self.joint_of_child) | {b.name for b in spec.bodies if b.welded_to}
+        (self.root,) = [b.name for b in spec.bodies if b.name not in parented]
+        self.sites_by_body: dict[str, list[tuple[str, np.ndarray]]] = {
+            b.name: [] for b in spec.bodies
+        }
+        for muscle in spec.muscles:
+            for index, point in enumerate(muscle.path):
+                self.sites_by_body[point.body].append(
+                    (_site_name(muscle.name, index), np.asarray(point.position_m, float))
+                )
+        self.wraps_by_body: dict[str, list[tuple[str, object]]] = {
+            b.name: [] for b in spec.bodies
+        }
+        for muscle in spec.muscles:
+            for index, wrap in enumerate(muscle.wraps):
+                parent = spec.joint(wrap.joint).parent
+                self.wraps_by_body[parent].append((f"{muscle.name}/wrap{index}", wrap))
+
+    def write(self, mode: str, measured: _Measured | None = None) -> str:
+        spec, env = self.spec, self.spec.environment
+        root = ET.Element("mujoco", model=spec.name or "frog")
+        ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+        ET.SubElement(
+            root,
+            "option",
+            timestep=f"{env.control_step_s / env.substeps:.17g}",
+            gravity=_fmt((0, 0, -env.gravity_m_s2)),
+            integrator="implicitfast",
+        )
+        visual = ET.SubElement(root, "visual")
+        ET.SubElement(visual, "headlight", ambient="0.4 0.4 0.4", diffuse="0.6 0.6 0.6")
+        asset = ET.SubElement(root, "asset")
+        ET.SubElement(
+            asset, "texture", name="grid", type="2d", builtin="checker", width="256",
+            height="256", rgb1="0.85 0.85 0.8", rgb2="0.7 0.75 0.7",
+        )
+        ET.SubElement(asset, "material", name="floor", texture="grid", texrepeat="8 8")
+        world = ET.SubElement(root, "worldbody")
+        ET.SubElement(
+            world, "geom", name=FLOOR_NAME, type="plane", size="0 0 0.05", material="floor",
+            contype="0", conaffinity="1", condim="3", friction=_fmt((env.friction, 0.005, 0.0001)),
+        )
+        light = spec.light.position_m
+        ET.SubElement(
+            world, "site", name="light", pos=_fmt(light), size="0.03", rgba="1 0.9 0.2 1",
+        )
+        ET.SubElement(world, "light", name="sun", pos="0 0 4", dir="0 0 -1", directional="true")
+        self._write_body(world, self.root, None, mode)
+        if mode in ("probe", "muscle"):
+            self._write_tendons(root, measured)
+        if mode == "muscle":
+            self._write_muscle_actuators(root, measured)
+        elif mode == "skeleton":
+            self._write_servos(root, measured)
+        self._write_sensors(root)
+        if measured is not None:
+            keyframe = ET.SubElement(root, "keyframe")
+            ET.SubElement(keyframe, "key", name="initial", qpos=_fmt(measured.key_qpos))
+        ET.indent(root)
+        return ET.tostring(root, encoding="unicode") + "\n"
+
+    def _write_body(self, parent_element, name, parent_name, mode):
+        body = self.bodies[name]
+        position = np.asarray(body.position_m, float)
+        quat = normalized(body.quaternion)
+        if parent_name is None:
+            local_pos, local_quat = position, quat
+        else:
+            parent = self.bodies[parent_name]
+            local_pos = to_local(np.asarray(parent.position_m, float), parent.quaternion, position)
+            local_quat = quat_between_frames(parent.quaternion, quat)
+        element = ET.SubElement(
+            parent_element, "body", name=name, pos=_fmt(local_pos), quat=_fmt(local_quat)
+        )
+        if parent_name is None:
+            ET.SubElement(element, "freejoint", name="root")
+        elif name in self.joint_of_child:
+            joint = self.joint_of_child[name]
+            ET.SubElement(
+                element,
+                "joint",
+                name=joint.name,
+                type="hinge",
+                pos=_fmt(to_local(position, quat, joint.anchor_m)),
+                axis=_fmt(normalized(quat_to_matrix(quat).T @ normalized(joint.axis))),
+                range=_fmt(joint.range_rad),
+                stiffness=_fmt(joint.stiffness_nm_per_rad),
+                damping=_fmt(joint.damping_nms_per_rad),
+                armature=_fmt(JOINT_ARMATURE_KG_M2),
+            )
+        geom = {
+            "name": name,
+            "type": "ellipsoid",
+            "size": _fmt(body.semi_axes_m),
+            "contype": "1",
+            "conaffinity": "0",
+            "condim": "3",
+            "friction": _fmt((self.spec.environment.friction, 0.005, 0.0001)),
+            "rgba": "0.45 0.65 0.3 1",
+        }
+        if body.mass_kg is not None:
+            geom["mass"] = _fmt(body.mass_kg)
+        else:
+            geom["density"] = _fmt(body.density_kg_m3)
+        ET.SubElement(element, "geom", **geom)
+        if name == self.spec.head_body:
+            ET.SubElement(element, "site", name="head", size="0.004", rgba="1 1 1 1")
+        if name == self.root:
+            ET.SubElement(element, "site", name="torso", size="0.004", rgba="1 1 1 0.5")
+        for eye in self.spec.eyes:
+            if eye.body == name:
+                ET.SubElement(
+                    element,
+                    "site",
+                    name=f"eye/{eye.name}",
+                    pos=_fmt(to_local(position, quat, eye.position_m)),
+                    quat=_fmt(quat_between_frames(quat, eye.quaternion)),
+                    size="0.005",
+                    rgba="0.1 0.1 0.1 1",
+                )
+        for site_name, world_point in self.sites_by_body[name]:
+            ET.SubElement(
+                element, "site", name=site_name, pos=_fmt(to_local(position, quat, world_point)),
+                size="0.002", rgba="0.8 0.2 0.2 1", group="4",
+            )
+        for wrap_name, wrap in self.wraps_by_body[name]:
+            joint = self.spec.joint(wrap.joint)
+            axis_local = quat_to_matrix(quat).T @ normalized(joint.axis)
+            ET.SubElement(
+                element, "geom", name=wrap_name, type="cylinder",
+                size=_fmt((wrap.radius_m, wrap.radius_m)),
+                pos=_fmt(to_local(position, quat, joint.anchor_m)),
+                zaxis=_fmt(axis_local), contype="0", conaffinity="0", group="3", mass="0",
+                rgba="0.5 0.5 0.9 0.3",
+            )
+            ET.SubElement(
+                element, "site", name=f"{wrap_name}/side",
+                pos=_fmt(to_local(position, quat, wrap.side_point_m)), size="0.002", group="4",
+            )
+        for child in self.children[name]:
+            self._write_body(element, child, name, mode)
+
+    def _write_tendons(self, root, measured):
+        if not self.spec.muscles:
+            return
+        tendon = ET.SubElement(root, "tendon")
+        for muscle in self.spec.muscles:
+            attributes = {"name": muscle.name, "width": "0.0015", "rgba": "0.8 0.15 0.15 1"}
+            if measured is not None and muscle.tendon_stiffness_n_per_m > 0:
+                length = measured.natural_lengths_m[muscle.name]
+                # passive tendon: resists stretch beyond L only (a dead band 0..L)
+                attributes["springlength"] = _fmt((0.0, length))
+                attributes["stiffness"] = _fmt(muscle.tendon_stiffness_n_per_m)
+            if muscle.tendon_damping_ns_per_m > 0:
+                attributes["damping"] = _fmt(muscle.tendon_damping_ns_per_m)
+            spatial = ET.SubElement(tendon, "spatial", **attributes)
+            wraps_after = self._wraps_after_point(muscle)
+            for index in range(len(muscle.path)):
+                ET.SubElement(spatial, "site", site=_site_name(muscle.name, index))
+                for wrap_index in wraps_after.get(index, []):
+                    wrap_name = f"{muscle.name}/wrap{wrap_index}"
+                    ET.SubElement(spatial, "geom", geom=wrap_name, sidesite=f"{wrap_name}/side")
+
+    def _wraps_after_point(self, muscle) -> dict[int, list[int]]:
+        """For each wrap: the path point after which the tendon passes it (the
+        first segment joining the joint's parent and child)."""
+        placement: dict[int, list[int]] = {}
+        for wrap_index, wrap in enumerate(muscle.wraps):
+            joint = self.spec.joint(wrap.joint)
+            pair = {joint.parent, joint.child}
+            for index in range(len(muscle.path) - 1):
+                if {muscle.path[index].body, muscle.path[index + 1].body} == pair:
+                    placement.setdefault(index, []).append(wrap_index)
+                    break
+        return placement
+
+    def _write_muscle_actuators(self, root, measured):
+        actuator = ET.SubElement(root, "actuator")
+        for muscle in self.spec.muscles:
+            law = muscle_law(self.spec, muscle.name, measured.natural_lengths_m[muscle.name])
+            ET.SubElement(
+                actuator, "general", name=muscle.name, tendon=muscle.name,
+                gaintype="affine", gainprm=_fmt(affine_gain(law)), biastype="none",
+                ctrlrange="0 1", forcerange=_fmt(actuator_force_range(law)),
+            )
+
+    def _write_servos(self, root, measured):
+        actuator = ET.SubElement(root, "actuator")
+        for joint in self.spec.joints:
+            low, high = joint.range_rad
+            kp, kv = measured.servo_kp[joint.name], measured.servo_kv[joint.name]
+            torque = measured.servo_torques_nm[joint.name]
+            # force = kp * (target - q) - kv * qdot, target = mid + ctrl * half-range
+            ET.SubElement(
+                actuator, "general", name=joint.name, joint=joint.name,
+                gaintype="fixed", gainprm=_fmt(kp * 0.5 * (high - low)),
+                biastype="affine", biasprm=_fmt((kp * 0.5 * (low + high), -kp, -kv)),
+                ctrlrange="-1 1", forcerange=_fmt((-torque, torque)),
+            )
+
+    def _write_sensors(self, root):
+        sensor = ET.SubElement(root, "sensor")
+        for eye in self.spec.eyes:
+            ET.SubElement(
+                sensor, "framepos", name=f"light_in/{eye.name}", objtype="site", objname="light",
+                reftype="site", refname=f"eye/{eye.name}",
+            )
+        ET.SubElement(sensor, "velocimeter", name="torso_velocity", site="torso")
+        ET.SubElement(sensor, "framepos", name="head_position", objtype="site", objname="head")
+        for joint in self.spec.joints:
+            ET.SubElement(sensor, "jointpos", name=f"angle/{joint.name}", joint=joint.name)
+
+
+def _measure(spec: FrogSpec, probe: mujoco.MjModel) -> _Measured:
+    data = mujoco.MjData(probe)
+    qpos = probe.qpos0.copy()
+    for joint in spec.joints:
+        qpos[probe.joint(joint.name).qposadr[0]] = joint.initial_angle_rad
+    data.qpos[:] = qpos
+    mujoco.mj_forward(probe, data)
+    if spec.environment.place_on_ground:
+        lowest = _lowest_point_z(probe, data)
+        root_adr = probe.joint("root").qposadr[0]
+        qpos[root_adr + 2] -= lowest
+        data.qpos[:] = qpos
+        mujoco.mj_forward(probe, data)
+    natural = {}
+    for muscle in spec.muscles:
+        measured_length = float(data.ten_length[probe.tendon(muscle.name).id])
+        natural[muscle.name] = (
+            muscle.natural_length_m if muscle.natural_length_m is not None else measured_length
+        )
+    mass_matrix = np.zeros((probe.nv, probe.nv))
+    mujoco.mj_fullM(probe, data, mass_matrix)
+    timestep = probe.opt.timestep
+    torques, kps, kvs = {}, {}, {}
+    for joint in spec.joints:
+        dof = probe.joint(joint.name).dofadr[0]
+        torque = joint.servo_max_torque_nm
+        if torque is None:
+            torque = _muscle_torque_about(spec, probe, data, dof)
+        inertia = mass_matrix[dof, dof]
+        kp = torque / SERVO_FULL_TORQUE_ERROR_RAD
+        kp = min(kp, inertia * (SERVO_STABILITY_LIMIT / timestep) ** 2)
+        torques[joint.name] = torque
+        kps[joint.name] = kp
+        kvs[joint.name] = 2.0 * SERVO_DAMPING_RATIO * math.sqrt(kp * inertia)
+    return _Measured(natural, torques, kps, kvs, qpos)
+
+
+def tendon_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """Dense (ntendon, nv) d(tendon length)/d(qvel) from MuJoCo's sparse
+    ten_J: for a hinge, a tendon's moment arm about it (m per rad)."""
+    dense = np.zeros((model.ntendon, model.nv))
+    for tendon in range(model.ntendon):
+        start = model.ten_J_rowadr[tendon]
+        stop = start + model.ten_J_rownnz[tendon]
+        dense[tendon, model.ten_J_colind[start:stop]] = data.ten_J[start:stop]
+    return dense
+
+
+def _muscle_torque_about(spec, probe, data, dof) -> float:
+    """The larger of the flexing and extending torques all the muscles that
+    cross a hinge can exert at full activation in the initial pose."""
+    positive = negative = 0.0
+    jacobian = tendon_jacobian(probe, data)
+    for muscle in spec.muscles:
+        # d(length)/dq: a pull of F gives the torque -F * arm
+        arm = float(jacobian[probe.tendon(muscle.name).id, dof])
+        torque = muscle.max_force_n * abs(arm)
+        if arm < 0:
+            positive += torque
+        elif arm > 0:
+            negative += torque
+    strongest = max(positive, negative)
+    return strongest if strongest > 0 else UNCROSSED_SERVO_TORQUE_NM
+
+
+def _lowest_point_z(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """The lowest point of all body geoms (ellipsoids) in world z."""
+    lowest = math.inf
+    for geom in range(model.ngeom):
+        if model.geom_type[geom] != mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+            continue
+        rotation = data.geom_xmat[geom].reshape(3, 3)
+        extent = np.sqrt(np.sum((rotation[2, :] * model.geom_size[geom]) ** 2))
+        lowest = min(lowest, data.geom_xpos[geom, 2] - extent)
+    return float(lowest)
+
+
+def _layout(spec: FrogSpec, model: mujoco.MjModel, mode: str) -> ControlLayout:
+    if mode == "muscle":
+        sources = [(m.name, m.side) for m in spec.muscles]
+    else:
+        sources = [(j.name, side_of_name(j.name)) for j in spec.joints]
+    names = tuple(model.actuator(i).name for i in range(model.nu))
+    side_by_name = dict(sources)
+    sides = tuple(side_by_name[name] for name in names)
+    partner = []
+    index_by_name = {name: i for i, name in enumerate(names)}
+    for name in names:
+        partner.append(index_by_name.get(mirror_name(name), index_by_name[name]))
+    children = {j.parent for j in spec.joints} | {b.welded_to for b in spec.bodies if b.welded_to}
+    leaves = [b.name for b in spec.bodies if b.name not in children]
+    left_eye = next(e for e in spec.eyes if e.side == "left")
+    right_eye = next(e for e in spec.eyes if e.side == "right")
+    body_ids = tuple(model.body(b.name).id for b in spec.bodies)
+    root_id = int(model.joint("root").bodyid[0])
+    return ControlLayout(
+        mode=mode,
+        control_step_s=spec.environment.control_step_s,
+        substeps=spec.environment.substeps,
+        episode_steps=spec.environment.episode_steps,
+        actuator_names=names,
+        actuator_sides=sides,
+        actuator_partner=tuple(partner),
+        ctrl_range=model.actuator_ctrlrange.copy(),
+        joint_names=tuple(j.name for j in spec.joints),
+        joint_sides=tuple(side_of_name(j.name) for j in spec.joints),
+        joint_qposadr=tuple(int(model.joint(j.name).qposadr[0]) for j in spec.joints),
+        eye_sensor_adr=(
+            int(model.sensor(f"light_in/{left_eye.name}").adr[0]),
+            int(model.sensor(f"light_in/{right_eye.name}").adr[0]),
+        ),
+        velocity_sensor_adr=int(model.sensor("torso_velocity").adr[0]),
+        head_sensor_adr=int(model.sensor("head_position").adr[0]),
+        joint_sensor_adr=tuple(int(model.sensor(f"angle/{j.name}").adr[0]) for j in spec.joints),
+        light_position_m=np.asarray(spec.light.position_m, float),
+        initial_key=int(model.key("initial").id),
+        foot_geom_ids=tuple(int(model.geom(name).id) for name in leaves),
+        floor_geom_id=int(model.geom(FLOOR_NAME).id),
+        body_names=tuple(b.name for b in spec.bodies),
+        body_ids=body_ids,
+        head_body_id=int(model.body(spec.head_body).id),
+        root_body_id=root_id,
+    )

@@ -1,0 +1,462 @@
+"""The description of a musculoskeletal creature and its world, as plain data.
+
+A `FrogSpec` holds bodies (prolate ellipsoids), hinge joints that join them into
+one tree, virtual muscles that run through attachment points fixed in bodies,
+the light source, the eyes and the environment. It is what the Blender scene is
+read into, what the MJCF writer translates, and what a JSON file stores:
+
+    spec = presets.paper_frog()
+    text = spec_to_json(spec)
+    assert spec_from_json(text) == spec
+    problems = validation.validate(spec)      # every problem, not just the first
+
+Conventions (one place for them):
+- metres, kilograms, seconds, newtons and radians; degrees only in the UI;
+- world frame: x forward (towards the light), y left, z up, floor at z = 0;
+- every position and axis is given in world coordinates in the *reference
+  pose*, the pose in which every joint angle is 0 (the pose the creature was
+  modelled in); `HingeJoint.initial_angle_rad` is where an episode starts;
+- quaternions are (w, x, y, z);
+- left/right partners are named with Blender's suffixes (`hip.L` / `hip.R`).
+
+Sharp edges: JSON loading checks every field's type and reports the field's
+path (`muscles[3].path[0].body`); it does not check that the model makes sense,
+which is `validation.validate`'s job.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import re
+import tempfile
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+SCHEMA_NAME = "frog_addon.spec"
+SCHEMA_VERSION = 1
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+ControlMode = Literal["muscle", "skeleton"]
+Side = Literal["left", "right", "centre"]
+CONTROL_MODES: tuple[str, ...] = typing.get_args(ControlMode)
+SIDES: tuple[str, ...] = typing.get_args(Side)
+
+IDENTITY_QUAT: Quat = (1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass
+class Body:
+    """A rigid body: one ellipsoid centred at `position_m`, its local axes
+    rotated by `quaternion` (wxyz) from the world's, with semi-axes along them.
+
+    The mass is `mass_kg` if given, else the ellipsoid's volume times
+    `density_kg_m3`. A body is joined to its parent by a hinge joint, or rigidly
+    when `welded_to` names the parent (a head fused to the torso, say).
+    `mesh` names the display mesh in Blender; the simulation ignores it.
+    """
+
+    name: str
+    semi_axes_m: Vec3
+    position_m: Vec3
+    quaternion: Quat = IDENTITY_QUAT
+    mass_kg: float | None = None
+    density_kg_m3: float = 1000.0
+    welded_to: str | None = None
+    mesh: str | None = None
+
+
+@dataclass
+class HingeJoint:
+    """A 1-DOF hinge between `parent` and `child` at `anchor_m` about `axis`
+    (world, reference pose; the child turns by +angle about the axis).
+
+    `range_rad` bounds the angle; the episode starts at `initial_angle_rad`.
+    `stiffness_nm_per_rad` pulls the joint towards angle 0 (passive tissue),
+    `damping_nms_per_rad` resists its speed. `servo_max_torque_nm` caps the
+    position servo of skeleton mode; None derives it from the muscles that
+    cross the joint, so both control modes get the same strength.
+    """
+
+    name: str
+    parent: str
+    child: str
+    anchor_m: Vec3
+    axis: Vec3
+    range_rad: tuple[float, float]
+    initial_angle_rad: float = 0.0
+    stiffness_nm_per_rad: float = 0.0
+    damping_nms_per_rad: float = 0.0
+    servo_max_torque_nm: float | None = None
+
+
+@dataclass
+class AttachmentPoint:
+    """A point fixed in `body`, at `position_m` (world, reference pose)."""
+
+    body: str
+    position_m: Vec3
+
+
+@dataclass
+class WrapCylinder:
+    """A cylinder on `joint`'s axis that the muscle wraps around, on the side of
+    `side_point_m` (world, reference pose), so that its moment arm about the
+    joint keeps its sign. It is fixed in the joint's parent body.
+    """
+
+    joint: str
+    radius_m: float
+    side_point_m: Vec3
+
+
+@dataclass
+class VirtualMuscle:
+    """A contractile muscle along `path` (origin, via points..., insertion).
+
+    Its pull, equations (1)-(3) of the paper (see `muscle.muscle_force`):
+        F = U z (1 - K x - B dx/dt),  x = L - l,  z in [0, 1],
+    with K = `elastic_k_per_m`, B = `viscous_b_s_per_m`, U = `max_force_n` and
+    L = `natural_length_m` (None: the path's length in the initial pose). The
+    pull is clamped to [0, `max_pull_n`] (None: 2 U); a muscle never pushes.
+    `tendon_stiffness_n_per_m` / `tendon_damping_ns_per_m` add a passive
+    tendon that resists stretching beyond L.
+    """
+
+    name: str
+    side: Side
+    path: list[AttachmentPoint]
+    elastic_k_per_m: float
+    viscous_b_s_per_m: float
+    max_force_n: float
+    natural_length_m: float | None = None
+    max_pull_n: float | None = None
+    tendon_stiffness_n_per_m: float = 0.0
+    tendon_damping_ns_per_m: float = 0.0
+    wraps: list[WrapCylinder] = field(default_factory=list)
+
+
+@dataclass
+class LightSource:
+    """The light the frog is drawn to (world position)."""
+
+    position_m: Vec3
+
+
+@dataclass
+class Eye:
+    """A light sensor fixed in `body` at `position_m` (world, reference pose).
+
+    Its frame is rotated by `quaternion` from the world's: x is where the eye
+    looks, y its left, z its up. It measures the light's horizontal and
+    vertical angle in that frame.
+    """
+
+    name: str
+    side: Side
+    body: str
+    position_m: Vec3
+    quaternion: Quat = IDENTITY_QUAT
+
+
+@dataclass
+class Environment:
+    """The world: the paper's figures by default.
+
+    MuJoCo has one sliding friction coefficient per contact, so `friction` is
+    the paper's static coefficient 0.8: it is what limits the grip of a foot
+    pushing off, which is what a jump needs (docs/model.md says more).
+    The physics step is `control_step_s / substeps`.
+    """
+
+    gravity_m_s2: float = 9.8
+    friction: float = 0.8
+    control_step_s: float = 1.0 / 60.0
+    episode_steps: int = 200
+    substeps: int = 10
+    light_distance_m: float = 5.0
+    place_on_ground: bool = True
+
+
+@dataclass
+class FrogSpec:
+    """The whole creature and its world. See the module docstring."""
+
+    name: str
+    bodies: list[Body]
+    joints: list[HingeJoint]
+    muscles: list[VirtualMuscle]
+    light: LightSource | None
+    eyes: list[Eye]
+    head_body: str
+    control_mode: ControlMode = "muscle"
+    symmetric: bool = True
+    environment: Environment = field(default_factory=Environment)
+
+    def body(self, name: str) -> Body:
+        return _by_name(self.bodies, name, "body")
+
+    def joint(self, name: str) -> HingeJoint:
+        return _by_name(self.joints, name, "joint")
+
+    def muscle(self, name: str) -> VirtualMuscle:
+        return _by_name(self.muscles, name, "muscle")
+
+
+def _by_name(items, name, kind):
+    for item in items:
+        if item.name == name:
+            return item
+    raise KeyError(f"no {kind} named {name!r}")
+
+
+# --- left/right names ------------------------------------------------------
+
+_SIDE_SUFFIX = re.compile(r"^(?P<stem>.*?)(?P<sep>[._\- ])(?P<side>[LRlr])$")
+
+
+def side_of_name(name: str) -> Side:
+    """'left' for `hip.L` (also `_L`, `-L`, ` L`, lower case), 'right' for
+    `hip.R`, else 'centre'."""
+    match = _SIDE_SUFFIX.match(name)
+    if not match:
+        return "centre"
+    return "left" if match["side"] in "Ll" else "right"
+
+
+def mirror_name(name: str) -> str:
+    """`hip.L` <-> `hip.R` (keeping separator and case); a centre name is its
+    own mirror."""
+    match = _SIDE_SUFFIX.match(name)
+    if not match:
+        return name
+    flipped = {"L": "R", "R": "L", "l": "r", "r": "l"}[match["side"]]
+    return f"{match['stem']}{match['sep']}{flipped}"
+
+
+# --- JSON -------------------------------------------------------------------
+
+
+class SpecFormatError(ValueError):
+    """A JSON model file that cannot be read: each problem names the field's
+    path and what was expected."""
+
+    def __init__(self, problems: list[str], source: str = "model JSON"):
+        self.problems = list(problems)
+        self.source = source
+        lines = "\n".join(f"  - {p}" for p in self.problems)
+        super().__init__(f"{source} cannot be read ({len(self.problems)} problem(s)):\n{lines}")
+
+
+def spec_to_dict(spec: FrogSpec) -> dict:
+    return {
+        "schema": SCHEMA_NAME,
+        "schema_version": SCHEMA_VERSION,
+        "spec": _encode(spec),
+    }
+
+
+def spec_to_json(spec: FrogSpec) -> str:
+    return json.dumps(spec_to_dict(spec), indent=1, allow_nan=False)
+
+
+def spec_from_json(text: str, source: str = "model JSON") -> FrogSpec:
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise SpecFormatError(
+            [f"not valid JSON: {error.msg} at line {error.lineno}, column {error.colno}"],
+            source,
+        ) from None
+    return spec_from_dict(document, source)
+
+
+def spec_from_dict(document: object, source: str = "model JSON") -> FrogSpec:
+    if not isinstance(document, dict):
+        raise SpecFormatError(["the top level must be a JSON object"], source)
+    schema = document.get("schema")
+    if schema != SCHEMA_NAME:
+        raise SpecFormatError(
+            [f"'schema' is {schema!r}, expected {SCHEMA_NAME!r}: this is not a frog model file"],
+            source,
+        )
+    version = document.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise SpecFormatError(
+            [
+                f"'schema_version' is {version!r}; this add-on reads version {SCHEMA_VERSION}"
+                " (a newer add-on may have written it)"
+            ],
+            source,
+        )
+    if "spec" not in document:
+        raise SpecFormatError(["missing field 'spec'"], source)
+    problems: list[str] = []
+    spec = _decode(FrogSpec, document["spec"], "spec", problems)
+    if problems:
+        raise SpecFormatError(problems, source)
+    return spec
+
+
+def save_spec(spec: FrogSpec, path: str | os.PathLike) -> None:
+    """Write the spec as JSON atomically: an existing file is replaced only
+    once the new one is complete."""
+    write_text_atomically(Path(path), spec_to_json(spec) + "\n")
+
+
+def load_spec(path: str | os.PathLike) -> FrogSpec:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise SpecFormatError([f"cannot read the file: {error.strerror}"], str(path)) from None
+    except UnicodeDecodeError:
+        raise SpecFormatError(["the file is not UTF-8 text"], str(path)) from None
+    return spec_from_json(text, str(path))
+
+
+def write_text_atomically(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _encode(value):
+    if dataclasses.is_dataclass(value):
+        return {f.name: _encode(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, list | tuple):
+        return [_encode(v) for v in value]
+    return value
+
+
+_HINTS: dict[type, dict[str, object]] = {}
+
+
+def _hints(cls) -> dict[str, object]:
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls)
+    return _HINTS[cls]
+
+
+def _type_name(tp) -> str:
+    origin = typing.get_origin(tp)
+    if origin is Literal:
+        return " or ".join(repr(a) for a in typing.get_args(tp))
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(_type_name(a) for a in typing.get_args(tp))
+    if origin is tuple:
+        args = typing.get_args(tp)
+        return f"a list of {len(args)} {_type_name(args[0])}s"
+    if origin is list:
+        return f"a list of {_type_name(typing.get_args(tp)[0])}"
+    if tp is type(None):
+        return "null"
+    if dataclasses.is_dataclass(tp):
+        return f"an object ({tp.__name__})"
+    return {float: "number", int: "integer", str: "string", bool: "true/false"}.get(tp, str(tp))
+
+
+def _decode(tp, value, path: str, problems: list[str]):
+    """Turn JSON `value` into `tp`, appending a message per mismatch."""
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            problems.append(f"{path}: expected {_type_name(tp)}, got {_json_kind(value)}")
+            return None
+        hints = _hints(tp)
+        known = {f.name for f in dataclasses.fields(tp)}
+        before = len(problems)
+        for key in value:
+            if key not in known:
+                problems.append(f"{path}.{key}: unknown field (known: {', '.join(sorted(known))})")
+        arguments = {}
+        for f in dataclasses.fields(tp):
+            if f.name in value:
+                field_path = f"{path}.{f.name}"
+                arguments[f.name] = _decode(hints[f.name], value[f.name], field_path, problems)
+            elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                problems.append(f"{path}.{f.name}: missing field ({_type_name(hints[f.name])})")
+        if len(problems) > before:
+            return None  # keep collecting problems elsewhere, but build nothing here
+        return tp(**arguments)
+    if origin in (typing.Union, types.UnionType):
+        options = typing.get_args(tp)
+        if value is None and type(None) in options:
+            return None
+        real = [o for o in options if o is not type(None)]
+        if len(real) == 1:
+            return _decode(real[0], value, path, problems)
+        problems.append(f"{path}: expected {_type_name(tp)}, got {_json_kind(value)}")
+        return None
+    if origin is Literal:
+        if value not in typing.get_args(tp):
+            problems.append(f"{path}: expected {_type_name(tp)}, got {value!r}")
+            return None
+        return value
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, list) or len(value) != len(args):
+            problems.append(f"{path}: expected {_type_name(tp)}, got {_json_kind(value)}")
+            return None
+        return tuple(
+            _decode(a, v, f"{path}[{i}]", problems)
+            for i, (a, v) in enumerate(zip(args, value, strict=True))
+        )
+    if origin is list:
+        (item_type,) = typing.get_args(tp)
+        if not isinstance(value, list):
+            problems.append(f"{path}: expected {_type_name(tp)}, got {_json_kind(value)}")
+            return None
+        return [_decode(item_type, v, f"{path}[{i}]", problems) for i, v in enumerate(value)]
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            problems.append(f"{path}: expected a number, got {_json_kind(value)}")
+            return None
+        if not math.isfinite(value):
+            problems.append(f"{path}: expected a finite number, got {value!r}")
+            return None
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            problems.append(f"{path}: expected an integer, got {_json_kind(value)}")
+            return None
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            problems.append(f"{path}: expected true or false, got {_json_kind(value)}")
+            return None
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            problems.append(f"{path}: expected a string, got {_json_kind(value)}")
+            return None
+        return value
+    raise TypeError(f"no JSON decoding for {tp!r}")
+
+
+def _json_kind(value) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"{str(value).lower()}"
+    if isinstance(value, int | float):
+        return f"the number {value!r}"
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__

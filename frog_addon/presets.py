@@ -1,0 +1,313 @@
+"""The paper's frog (Fig. 1) as data: `paper_frog()`.
+
+A prolate torso with the head fused to it, and on each side a fore limb
+(shoulder, elbow, wrist) and a hind limb (hip, knee, ankle,
+tarsometatarsal): 7 hinges and 11 virtual muscles a side, 22 muscles in all.
+The frog sits in the reference pose (every joint angle 0) with its hind limbs
+folded in a Z, as a frog sits before it jumps. docs/model.md gives the
+proportions, masses and muscle strengths and the reasoning behind them.
+
+    spec = paper_frog()                       # muscle mode, symmetric I/O
+    spec = paper_frog(control_mode="skeleton")
+
+How the muscles keep their moment arm's sign (the paper's via points): a
+muscle crossing a hinge passes through a via point on the parent segment's
+line, a distance `VIA_DISTANCE_M` from the joint, and inserts on the child's
+line: in front of the joint for a flexor (it shortens when the joint folds),
+behind it on a short lever, like a heel, for an extensor. Seen along the
+hinge axis, the via point and the insertion are then separated by the
+joint's inner angle (flexor) or by 180 degrees minus it (extensor); a joint's
+range keeps its inner angle inside (0, 180) degrees, so that separation never
+reaches 0 or 180 degrees and d(length)/d(angle) never changes sign.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import normalized, quat_from_axis_angle, rotate
+from .mirror import mirror_body, mirror_eye, mirror_joint, mirror_muscle
+from .model import (
+    AttachmentPoint,
+    Body,
+    Environment,
+    Eye,
+    FrogSpec,
+    HingeJoint,
+    LightSource,
+    VirtualMuscle,
+)
+
+# Where the via point sits on the parent segment, from the joint (m).
+VIA_DISTANCE_M = 0.02
+# A flexor's insertion on the child, in front of the joint (m).
+FLEXOR_INSERTION_M = 0.015
+# An extensor's lever behind the joint on the child, like a heel (m).
+EXTENSOR_LEVER_M = 0.010
+# Muscle constants relative to the muscle's own length l0 in the initial
+# pose: K = K_PER_LENGTH / l0 (a muscle shortened to 40 % of its length
+# exerts no force), B = 1 / (V_MAX_LENGTHS_PER_S * l0) (no force when it
+# shortens at 10 of its lengths per second, about a frog muscle's top speed).
+K_PER_LENGTH = 1.0 / 0.6
+V_MAX_LENGTHS_PER_S = 10.0
+# Hind legs stand in these planes, fore legs in these (y, m).
+HIND_LEG_Y_M = 0.05
+FORE_LEG_Y_M = 0.04
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """A limb segment in the sagittal plane: from `start`, at `angle_deg`
+    from +x towards +z (side view), `length_m` long."""
+
+    name: str
+    start: np.ndarray
+    angle_deg: float
+    length_m: float
+    radius_m: float
+
+    @property
+    def direction(self) -> np.ndarray:
+        a = math.radians(self.angle_deg)
+        return np.array([math.cos(a), 0.0, math.sin(a)])
+
+    @property
+    def end(self) -> np.ndarray:
+        return self.start + self.length_m * self.direction
+
+    def body(self) -> Body:
+        centre = self.start + 0.5 * self.length_m * self.direction
+        # local x along the segment: a turn of -angle about y takes x there
+        quat = quat_from_axis_angle((0.0, 1.0, 0.0), -math.radians(self.angle_deg))
+        return Body(
+            name=self.name,
+            semi_axes_m=(0.5 * self.length_m, self.radius_m, self.radius_m),
+            position_m=_vec(centre),
+            quaternion=_quat(quat),
+        )
+
+
+def _vec(v) -> tuple[float, float, float]:
+    return tuple(round(float(x), 12) for x in v)
+
+
+def _quat(q) -> tuple[float, float, float, float]:
+    return tuple(round(float(x), 12) for x in q)
+
+
+def _chain(prefix_start: np.ndarray, parts: list[tuple[str, float, float, float]]):
+    segments, start = [], prefix_start
+    for name, angle, length, radius in parts:
+        segment = _Segment(name, start, angle, length, radius)
+        segments.append(segment)
+        start = segment.end
+    return segments
+
+
+def _inner_angle(towards_parent: np.ndarray, towards_child: np.ndarray) -> float:
+    cosine = float(np.dot(normalized(towards_parent), normalized(towards_child)))
+    return math.degrees(math.acos(max(-1.0, min(1.0, cosine))))
+
+
+def _range_for_inner_angle(
+    towards_parent, towards_child, axis, inner_min_deg, inner_max_deg
+) -> tuple[float, float]:
+    """The hinge range (rad) that keeps the joint's inner angle within
+    [inner_min, inner_max] degrees."""
+    inner0 = _inner_angle(towards_parent, towards_child)
+    turned = rotate(quat_from_axis_angle(axis, 1e-4), towards_child)
+    slope = (_inner_angle(towards_parent, turned) - inner0) / math.degrees(1e-4)
+    bounds = sorted(
+        math.radians((inner - inner0) / slope) for inner in (inner_min_deg, inner_max_deg)
+    )
+    return (round(bounds[0], 9), round(bounds[1], 9))
+
+
+@dataclass(frozen=True)
+class _JointGeometry:
+    joint: HingeJoint
+    towards_parent: np.ndarray  # unit, from the anchor along the parent segment
+    towards_child: np.ndarray  # unit, from the anchor along the child segment
+
+
+def paper_frog(control_mode: str = "muscle", symmetric: bool = True) -> FrogSpec:
+    """The paper's frog, sitting, about 0.53 kg, 15 cm snout to vent."""
+    # Torso: a prolate ellipsoid 14 cm long; hips at its rear, shoulders under
+    # its front. Hind limb parts are about a bullfrog's (thigh and shank each
+    # about half the torso, foot longer than tarsus).
+    torso_centre = np.array([0.0, 0.0, 0.0])
+    torso = Body("torso", (0.07, 0.035, 0.035), _vec(torso_centre))
+    head_centre = torso_centre + np.array([0.075, 0.0, 0.012])
+    head = Body("head", (0.025, 0.035, 0.022), _vec(head_centre), welded_to="torso")
+
+    hip = torso_centre + np.array([-0.06, HIND_LEG_Y_M, -0.01])
+    hind = _chain(
+        hip,
+        [
+            ("thigh.L", -15.0, 0.070, 0.013),
+            ("shank.L", 190.0, 0.070, 0.009),
+            ("tarsus.L", -35.0, 0.040, 0.006),
+            ("foot.L", 0.0, 0.050, 0.007),
+        ],
+    )
+    shoulder = torso_centre + np.array([0.045, FORE_LEG_Y_M, -0.025])
+    upper_arm_angle, upper_arm_length, forearm_length = -100.0, 0.035, 0.045
+    hand_radius, foot_radius = 0.006, 0.007
+    # Fore limb: bend the elbow so that the hand rests on the floor as the
+    # foot does (the foot's underside defines the floor).
+    floor_z = hind[-1].start[2] - foot_radius
+    elbow_z = shoulder[2] + upper_arm_length * math.sin(math.radians(upper_arm_angle))
+    forearm_angle = math.degrees(math.asin((floor_z + hand_radius - elbow_z) / forearm_length))
+    fore = _chain(
+        shoulder,
+        [
+            ("upper_arm.L", upper_arm_angle, upper_arm_length, 0.007),
+            ("forearm.L", forearm_angle, forearm_length, 0.006),
+            ("hand.L", 0.0, 0.025, hand_radius),
+        ],
+    )
+    # Shift everything so that the floor is z = 0.
+    lift = np.array([0.0, 0.0, -floor_z])
+
+    def lifted(segment: _Segment) -> _Segment:
+        return _Segment(
+            segment.name, segment.start + lift, segment.angle_deg, segment.length_m,
+            segment.radius_m,
+        )
+
+    hind = [lifted(s) for s in hind]
+    fore = [lifted(s) for s in fore]
+    torso_centre = torso_centre + lift
+    head_centre = head_centre + lift
+    torso = Body("torso", torso.semi_axes_m, _vec(torso_centre))
+    head = Body("head", head.semi_axes_m, _vec(head_centre), welded_to="torso")
+
+    axis = np.array([0.0, 1.0, 0.0])
+    joints: dict[str, _JointGeometry] = {}
+
+    def add_joint(name, parent, child_segment, towards_parent, inner_range, stiffness, damping):
+        towards_child = child_segment.direction
+        # only the part of the parent direction across the axis turns the inner angle
+        towards_parent = towards_parent - np.dot(towards_parent, axis) * axis
+        joint = HingeJoint(
+            name=name,
+            parent=parent,
+            child=child_segment.name,
+            anchor_m=_vec(child_segment.start),
+            axis=_vec(axis),
+            range_rad=_range_for_inner_angle(towards_parent, towards_child, axis, *inner_range),
+            stiffness_nm_per_rad=stiffness,
+            damping_nms_per_rad=damping,
+        )
+        joints[name] = _JointGeometry(joint, normalized(towards_parent), towards_child)
+
+    thigh, shank, tarsus, foot = hind
+    upper_arm, forearm, hand = fore
+    # inner-angle limits (degrees) from a frog's sitting fold to near-straight
+    add_joint("hip.L", "torso", thigh, torso_centre - thigh.start, (12, 175), 0.01, 0.002)
+    add_joint("knee.L", "thigh.L", shank, -thigh.direction, (12, 175), 0.01, 0.002)
+    add_joint("ankle.L", "shank.L", tarsus, -shank.direction, (15, 175), 0.005, 0.001)
+    add_joint("tmt.L", "tarsus.L", foot, -tarsus.direction, (40, 178), 0.003, 0.0005)
+    add_joint("shoulder.L", "torso", upper_arm, torso_centre - upper_arm.start, (50, 170),
+              0.01, 0.002)
+    add_joint("elbow.L", "upper_arm.L", forearm, -upper_arm.direction, (30, 175), 0.005, 0.001)
+    add_joint("wrist.L", "forearm.L", hand, -forearm.direction, (60, 178), 0.003, 0.0005)
+
+    def crossing(joint_name: str, kind: str) -> tuple[AttachmentPoint, AttachmentPoint]:
+        """The via point (on the parent) and the insertion (on the child) of a
+        muscle crossing `joint_name` as a 'flexor' or an 'extensor'."""
+        geometry = joints[joint_name]
+        anchor = np.asarray(geometry.joint.anchor_m)
+        via = anchor + VIA_DISTANCE_M * geometry.towards_parent
+        if kind == "flexor":
+            insertion = anchor + FLEXOR_INSERTION_M * geometry.towards_child
+        else:
+            insertion = anchor - EXTENSOR_LEVER_M * geometry.towards_child
+        return (
+            AttachmentPoint(geometry.joint.parent, _vec(via)),
+            AttachmentPoint(geometry.joint.child, _vec(insertion)),
+        )
+
+    def origin(joint_name: str, distance_m: float) -> AttachmentPoint:
+        geometry = joints[joint_name]
+        point = np.asarray(geometry.joint.anchor_m) + distance_m * geometry.towards_parent
+        return AttachmentPoint(geometry.joint.parent, _vec(point))
+
+    def muscle(name, crossings, origin_distance_m, max_force_n, tendon_stiffness=0.0):
+        first_joint = crossings[0][0]
+        path = [origin(first_joint, origin_distance_m)]
+        for joint_name, kind in crossings:
+            via, insertion = crossing(joint_name, kind)
+            path.extend([via, insertion])
+        return path, name, max_force_n, tendon_stiffness
+
+    # name, joints crossed (as flexor/extensor), origin distance, U (N).
+    # Extensors unfold the limb (the jump); the strongest are the hip, knee
+    # and ankle extensors, as in frogs, where they make up most of the leg.
+    muscle_table = [
+        muscle("hip_extensor.L", [("hip.L", "extensor")], 0.05, 45.0),
+        muscle("hip_flexor.L", [("hip.L", "flexor")], 0.05, 12.0),
+        muscle("knee_extensor.L", [("knee.L", "extensor")], 0.05, 45.0),
+        muscle("knee_flexor.L", [("knee.L", "flexor")], 0.05, 12.0),
+        muscle("ankle_extensor.L", [("ankle.L", "extensor")], 0.05, 35.0),
+        muscle("ankle_flexor.L", [("ankle.L", "flexor")], 0.05, 10.0),
+        muscle("tmt_extensor.L", [("tmt.L", "extensor")], 0.03, 12.0),
+        muscle(
+            "semimembranosus.L", [("hip.L", "extensor"), ("knee.L", "flexor")], 0.05, 20.0
+        ),
+        muscle("plantaris.L", [("knee.L", "flexor"), ("ankle.L", "extensor")], 0.05, 30.0),
+        muscle("shoulder_extensor.L", [("shoulder.L", "extensor")], 0.04, 10.0),
+        muscle("elbow_extensor.L", [("elbow.L", "extensor")], 0.025, 10.0),
+    ]
+    muscles = []
+    for path, name, max_force, tendon_stiffness in muscle_table:
+        rest_length = sum(
+            float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
+            for a, b in zip(path, path[1:], strict=False)
+        )
+        muscles.append(
+            VirtualMuscle(
+                name=name,
+                side="left",
+                path=path,
+                elastic_k_per_m=round(K_PER_LENGTH / rest_length, 9),
+                viscous_b_s_per_m=round(1.0 / (V_MAX_LENGTHS_PER_S * rest_length), 9),
+                max_force_n=max_force,
+                tendon_stiffness_n_per_m=tendon_stiffness,
+            )
+        )
+    # Eyes: on top of the head's front, each looking 30 degrees outwards.
+    eye_left = Eye(
+        "eye.L",
+        "left",
+        "head",
+        _vec(head_centre + np.array([0.012, 0.018, 0.016])),
+        _quat(quat_from_axis_angle((0.0, 0.0, 1.0), math.radians(30.0))),
+    )
+    environment = Environment()
+    light = LightSource(
+        _vec(
+            np.array([head_centre[0] + environment.light_distance_m, 0.0, head_centre[2]])
+        )
+    )
+
+    left_bodies = [s.body() for s in hind + fore]
+    bodies = [torso, head] + left_bodies + [mirror_body(b) for b in left_bodies]
+    left_joints = [g.joint for g in joints.values()]
+    all_joints = left_joints + [mirror_joint(j) for j in left_joints]
+    all_muscles = muscles + [mirror_muscle(m) for m in muscles]
+    return FrogSpec(
+        name="paper_frog",
+        bodies=bodies,
+        joints=all_joints,
+        muscles=all_muscles,
+        light=light,
+        eyes=[eye_left, mirror_eye(eye_left)],
+        head_body="head",
+        control_mode=control_mode,
+        symmetric=symmetric,
+        environment=environment,
+    )
