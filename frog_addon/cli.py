@@ -1,0 +1,131 @@
+"""The command line: `python -m frog_addon <command> ...`.
+
+    python -m frog_addon export --preset paper --mode muscle -o frog.xml
+    python -m frog_addon export --spec frog.json --mode skeleton -o frog.xml
+    python -m frog_addon spec --preset paper -o frog.json     # a model to edit
+    python -m frog_addon validate frog.json
+
+A mistake in a model prints every problem and exits with status 2, writing
+nothing. Other modules add their commands through `COMMAND_MODULES`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+from .model import SpecFormatError, load_spec, save_spec
+from .validation import ModelError, validate
+
+PRESETS = ("paper",)
+# Modules that add subcommands: each has add_subcommands(subparsers).
+COMMAND_MODULES: tuple[str, ...] = ()
+
+EXIT_USER_ERROR = 2
+
+
+class UserError(Exception):
+    """A mistake the person running the command can fix; printed, no traceback."""
+
+
+def preset_spec(name: str, mode: str | None = None):
+    from .presets import paper_frog
+
+    if name != "paper":
+        raise UserError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
+    return paper_frog(control_mode=mode or "muscle")
+
+
+def spec_from_arguments(arguments):
+    """The model named by --preset or --spec (exactly one)."""
+    if bool(arguments.preset) == bool(arguments.spec):
+        raise UserError("give exactly one of --preset NAME or --spec FILE.json")
+    if arguments.preset:
+        return preset_spec(arguments.preset, getattr(arguments, "mode", None))
+    spec = load_spec(arguments.spec)
+    return spec
+
+
+def add_model_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--preset", choices=PRESETS, help="a built-in model")
+    parser.add_argument("--spec", type=Path, help="a model saved as JSON")
+
+
+def _export(arguments) -> int:
+    from .mjcf import build_model, write_mjcf
+
+    spec = spec_from_arguments(arguments)
+    compiled = build_model(spec, arguments.mode)
+    path = write_mjcf(compiled, arguments.output)
+    model = compiled.model
+    print(
+        f"wrote {path} ({compiled.layout.mode} mode): {len(spec.bodies)} bodies,"
+        f" {len(spec.joints)} hinges, {model.nu} actuators, {model.ntendon} tendons,"
+        f" {model.nsensor} sensors, mass {model.body_subtreemass[1]:.3f} kg,"
+        f" timestep {model.opt.timestep * 1000:.3f} ms"
+    )
+    print(f"view it: python -m mujoco.viewer --mjcf={path}")
+    return 0
+
+
+def _spec(arguments) -> int:
+    spec = spec_from_arguments(arguments)
+    save_spec(spec, arguments.output)
+    print(f"wrote {arguments.output}")
+    return 0
+
+
+def _validate(arguments) -> int:
+    spec = load_spec(arguments.file)
+    problems = validate(spec)
+    if problems:
+        print(f"{arguments.file}: {len(problems)} problem(s):", file=sys.stderr)
+        for problem in problems:
+            print(f"  - {problem}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    print(
+        f"{arguments.file}: valid ({len(spec.bodies)} bodies, {len(spec.joints)} hinges,"
+        f" {len(spec.muscles)} muscles)"
+    )
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m frog_addon",
+        description="Model, export and evolve an artificial frog on MuJoCo.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    export = commands.add_parser("export", help="write a model as MuJoCo MJCF")
+    add_model_arguments(export)
+    export.add_argument("--mode", choices=("muscle", "skeleton"), help="control mode")
+    export.add_argument("-o", "--output", type=Path, required=True, help="the .xml to write")
+    export.set_defaults(handler=_export)
+
+    spec = commands.add_parser("spec", help="write a model as JSON, to edit or import")
+    add_model_arguments(spec)
+    spec.add_argument("-o", "--output", type=Path, required=True, help="the .json to write")
+    spec.set_defaults(handler=_spec)
+
+    check = commands.add_parser("validate", help="list every problem of a model file")
+    check.add_argument("file", type=Path, help="a model saved as JSON")
+    check.set_defaults(handler=_validate)
+
+    for module_name in COMMAND_MODULES:
+        importlib.import_module(module_name, __package__).add_subcommands(commands)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    arguments = build_parser().parse_args(argv)
+    try:
+        return arguments.handler(arguments)
+    except (UserError, SpecFormatError, ModelError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
