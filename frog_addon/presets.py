@@ -207,14 +207,14 @@ def paper_frog(control_mode: str = "muscle", symmetric: bool = True) -> FrogSpec
     thigh, shank, tarsus, foot = hind
     upper_arm, forearm, hand = fore
     # inner-angle limits (degrees) from a frog's sitting fold to near-straight
-    add_joint("hip.L", "torso", thigh, torso_centre - thigh.start, (12, 175), 0.01, 0.002)
-    add_joint("knee.L", "thigh.L", shank, -thigh.direction, (12, 175), 0.01, 0.002)
-    add_joint("ankle.L", "shank.L", tarsus, -shank.direction, (15, 175), 0.005, 0.001)
-    add_joint("tmt.L", "tarsus.L", foot, -tarsus.direction, (40, 178), 0.003, 0.0005)
+    add_joint("hip.L", "torso", thigh, torso_centre - thigh.start, (12, 175), 0.05, 0.003)
+    add_joint("knee.L", "thigh.L", shank, -thigh.direction, (12, 175), 0.05, 0.003)
+    add_joint("ankle.L", "shank.L", tarsus, -shank.direction, (15, 175), 0.03, 0.002)
+    add_joint("tmt.L", "tarsus.L", foot, -tarsus.direction, (40, 178), 0.01, 0.001)
     add_joint("shoulder.L", "torso", upper_arm, torso_centre - upper_arm.start, (50, 170),
-              0.01, 0.002)
-    add_joint("elbow.L", "upper_arm.L", forearm, -upper_arm.direction, (30, 175), 0.005, 0.001)
-    add_joint("wrist.L", "forearm.L", hand, -forearm.direction, (60, 178), 0.003, 0.0005)
+              0.06, 0.003)
+    add_joint("elbow.L", "upper_arm.L", forearm, -upper_arm.direction, (30, 175), 0.04, 0.002)
+    add_joint("wrist.L", "forearm.L", hand, -forearm.direction, (60, 178), 0.01, 0.001)
 
     def crossing(joint_name: str, kind: str) -> tuple[AttachmentPoint, AttachmentPoint]:
         """The via point (on the parent) and the insertion (on the child) of a

@@ -1,0 +1,239 @@
+"""The MJCF of the paper frog, checked in MuJoCo itself."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from frog_addon.mjcf import (
+    build_model,
+    initial_data,
+    light_angles,
+    muscle_law,
+    tendon_jacobian,
+)
+from frog_addon.muscle import muscle_force
+from frog_addon.presets import paper_frog
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return paper_frog()
+
+
+@pytest.fixture(scope="module")
+def muscle_frog(spec):
+    return build_model(spec, "muscle")
+
+
+@pytest.fixture(scope="module")
+def skeleton_frog(spec):
+    return build_model(spec, "skeleton")
+
+
+def test_paper_frog_has_the_papers_counts(spec, muscle_frog, skeleton_frog):
+    assert len(spec.joints) == 14 and len(spec.muscles) == 22
+    assert sum(m.side == "left" for m in spec.muscles) == 11
+    assert muscle_frog.model.nu == 22 and muscle_frog.model.ntendon == 22
+    assert skeleton_frog.model.nu == 14 and skeleton_frog.model.ntendon == 0
+    for compiled in (muscle_frog, skeleton_frog):
+        model = compiled.model
+        assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        # the physics step divides the 1/60 s control step
+        assert compiled.layout.substeps * model.opt.timestep == pytest.approx(1 / 60, rel=1e-12)
+        hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+        assert len(hinges) == 14 and all(model.jnt_limited[j] for j in hinges)
+        ellipsoids = model.geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+        assert ellipsoids.sum() == len(spec.bodies)
+
+
+def test_layout_matches_the_controllers_sizes(muscle_frog, skeleton_frog):
+    muscle, skeleton = muscle_frog.layout, skeleton_frog.layout
+    assert len(muscle.output_actuators(symmetric=True)) == 11
+    assert len(muscle.output_actuators(symmetric=False)) == 22
+    assert len(skeleton.output_actuators(symmetric=True)) == 7
+    assert len(skeleton.input_joint_qposadr(symmetric=True)) == 7
+    assert len(skeleton.input_joint_qposadr(symmetric=False)) == 14
+    for group in muscle.output_actuators(symmetric=True):
+        left, right = (muscle.actuator_names[i] for i in group)
+        assert left.endswith(".L") and right == left[:-2] + ".R"
+    np.testing.assert_array_equal(muscle.ctrl_range, np.tile([0.0, 1.0], (22, 1)))
+    np.testing.assert_array_equal(skeleton.ctrl_range, np.tile([-1.0, 1.0], (14, 1)))
+
+
+def test_actuator_force_equals_the_papers_formula_clamping_included(spec, muscle_frog):
+    model, layout = muscle_frog.model, muscle_frog.layout
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(7)
+    laws = [
+        muscle_law(spec, name, muscle_frog.natural_lengths_m[name])
+        for name in layout.actuator_names
+    ]
+    clamped_low = clamped_high = 0
+    for _ in range(200):
+        mujoco.mj_resetDataKeyframe(model, data, layout.initial_key)
+        for adr, joint in zip(layout.joint_qposadr, spec.joints, strict=True):
+            data.qpos[adr] = rng.uniform(*joint.range_rad)
+        data.qvel[:] = rng.normal(0.0, 6.0, model.nv)
+        data.ctrl[:] = rng.uniform(-0.2, 1.2, model.nu)  # out of range too
+        mujoco.mj_forward(model, data)
+        for index, law in enumerate(laws):
+            expected = muscle_force(
+                data.ctrl[index], data.actuator_length[index], data.actuator_velocity[index], law
+            )
+            actual = -data.actuator_force[index]
+            assert actual == pytest.approx(expected, rel=1e-9, abs=1e-12)
+            clamped_low += expected == 0.0
+            clamped_high += expected == law.max_pull_n
+    # the random states exercised both clamps
+    assert clamped_low > 0 and clamped_high > 0
+
+
+def _crossed_joints(spec, muscle):
+    """Joints on the tree path between consecutive points' bodies."""
+    parent_joint = {j.child: j for j in spec.joints}
+    welded = {b.name: b.welded_to for b in spec.bodies if b.welded_to}
+
+    def ancestors(body):
+        chain = [body]
+        while body in parent_joint or body in welded:
+            body = parent_joint[body].parent if body in parent_joint else welded[body]
+            chain.append(body)
+        return chain
+
+    crossed = []
+    for a, b in zip(muscle.path, muscle.path[1:], strict=False):
+        up_a, up_b = ancestors(a.body), ancestors(b.body)
+        common = next(x for x in up_a if x in up_b)
+        for body in up_a[: up_a.index(common)] + up_b[: up_b.index(common)]:
+            if body in parent_joint and parent_joint[body].name not in crossed:
+                crossed.append(parent_joint[body].name)
+    return crossed
+
+
+def test_moment_arms_never_change_sign_over_a_joints_range(spec, muscle_frog):
+    model = muscle_frog.model
+    data = mujoco.MjData(model)
+    checked = 0
+    for muscle in spec.muscles:
+        tendon = model.tendon(muscle.name).id
+        for joint_name in _crossed_joints(spec, muscle):
+            joint = spec.joint(joint_name)
+            dof = model.joint(joint_name).dofadr[0]
+            adr = model.joint(joint_name).qposadr[0]
+            arms = []
+            for angle in np.linspace(*joint.range_rad, 181):
+                mujoco.mj_resetDataKeyframe(model, data, muscle_frog.layout.initial_key)
+                data.qpos[adr] = angle
+                mujoco.mj_forward(model, data)
+                arms.append(tendon_jacobian(model, data)[tendon, dof])
+            arms = np.array(arms)
+            assert np.all(np.abs(arms) > 1e-5), (muscle.name, joint_name, np.abs(arms).min())
+            assert np.all(np.sign(arms) == np.sign(arms[0])), (muscle.name, joint_name)
+            checked += 1
+    # 18 one-joint crossings (9 muscles a side) and 2 x 2 x 2 for the two-joint ones
+    assert checked == 2 * (9 + 2 * 2)
+
+
+@pytest.mark.parametrize("mode", ["muscle", "skeleton"])
+def test_frog_settles_at_rest(spec, mode):
+    compiled = build_model(spec, mode)
+    model, layout = compiled.model, compiled.layout
+    data = initial_data(compiled)
+    if mode == "skeleton":
+        # servos hold the reference pose: ctrl maps [-1, 1] to the range, so 0 pose is:
+        for index, joint in enumerate(spec.joints):
+            low, high = joint.range_rad
+            data.ctrl[index] = (0.0 - 0.5 * (low + high)) / (0.5 * (high - low))
+    for _ in range(round(1.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    assert np.all(np.isfinite(data.qpos))
+    torso = data.xpos[layout.root_body_id]
+    assert torso[2] > 0.03
+    deepest = min((data.contact[i].dist for i in range(data.ncon)), default=0.0)
+    assert deepest > -0.003, f"penetration {-deepest * 1000:.1f} mm"
+    # settled: barely moving any more
+    assert np.abs(data.qvel).max() < 0.2
+
+
+def test_all_extensors_on_lifts_the_frog_off_the_floor(spec, muscle_frog):
+    model, layout = muscle_frog.model, muscle_frog.layout
+    data = initial_data(muscle_frog)
+    extensors = [
+        i for i, name in enumerate(layout.actuator_names)
+        if "extensor" in name or "plantaris" in name
+    ]
+    pulse_steps = round(0.2 / model.opt.timestep)
+    start_height = data.xpos[layout.head_body_id, 2]
+    airborne = 0
+    highest = start_height
+    for step in range(round(1.0 / model.opt.timestep)):
+        data.ctrl[:] = 0.0
+        if step < pulse_steps:
+            data.ctrl[extensors] = 1.0
+        mujoco.mj_step(model, data)
+        touching = any(
+            layout.floor_geom_id in (data.contact[i].geom1, data.contact[i].geom2)
+            for i in range(data.ncon)
+        )
+        airborne += not touching
+        highest = max(highest, data.xpos[layout.head_body_id, 2])
+    flight_s = airborne * model.opt.timestep
+    assert flight_s > 0.05, f"in the air for {flight_s:.3f} s only"
+    assert highest - start_height > 0.03
+    assert data.xpos[layout.head_body_id, 0] > 0.05  # it jumped forwards
+
+
+def test_skeleton_servos_reach_both_ends_of_every_range(spec):
+    compiled = build_model(spec, "skeleton")
+    model = compiled.model
+    # without gravity and off the floor, nothing but the servos moves the limbs
+    model.opt.gravity[:] = 0.0
+    for command in (-1.0, 1.0):
+        data = initial_data(compiled)
+        data.qpos[2] += 0.3
+        for _ in range(round(1.0 / model.opt.timestep)):
+            data.ctrl[:] = command
+            mujoco.mj_step(model, data)
+        for joint in spec.joints:
+            target = joint.range_rad[0] if command < 0 else joint.range_rad[1]
+            angle = data.joint(joint.name).qpos[0]
+            assert abs(angle - target) < math.radians(8), (joint.name, command)
+
+
+def test_sensors_report_what_the_controller_reads(spec, muscle_frog):
+    model, layout = muscle_frog.model, muscle_frog.layout
+    data = initial_data(muscle_frog)
+    head = data.site("head").xpos
+    np.testing.assert_allclose(
+        data.sensordata[layout.head_sensor_adr : layout.head_sensor_adr + 3], head
+    )
+    # the light is straight ahead, 5 m from the head; each eye looks 30 deg outwards
+    assert np.linalg.norm(layout.light_position_m - head) == pytest.approx(5.0, abs=1e-9)
+    left = data.sensordata[layout.eye_sensor_adr[0] : layout.eye_sensor_adr[0] + 3]
+    right = data.sensordata[layout.eye_sensor_adr[1] : layout.eye_sensor_adr[1] + 3]
+    (left_h, left_v), (right_h, right_v) = light_angles(left), light_angles(right)
+    assert left_h == pytest.approx(-right_h, abs=1e-9)
+    assert math.degrees(left_h) == pytest.approx(-30.0, abs=1.0)
+    assert abs(left_v) < 0.02 and right_v == pytest.approx(left_v, abs=1e-9)
+    for adr, qadr in zip(layout.joint_sensor_adr, layout.joint_qposadr, strict=True):
+        assert data.sensordata[adr] == data.qpos[qadr]
+    data.qvel[0] = 0.5  # moving forwards
+    mujoco.mj_forward(model, data)
+    velocity = data.sensordata[layout.velocity_sensor_adr : layout.velocity_sensor_adr + 3]
+    assert velocity[0] == pytest.approx(0.5)
+
+
+def test_light_angles():
+    np.testing.assert_allclose(light_angles([1.0, 1.0, 0.0]), [math.pi / 4, 0.0])
+    np.testing.assert_allclose(light_angles([0.0, 0.0, 2.0]), [0.0, math.pi / 2])
+    assert light_angles(np.zeros((4, 2, 3))).shape == (4, 2, 2)
+
+
+def test_mjcf_is_self_contained_and_recompiles(muscle_frog, tmp_path):
+    assert "file=" not in muscle_frog.xml and "<include" not in muscle_frog.xml
+    again = mujoco.MjModel.from_xml_string(muscle_frog.xml)
+    assert again.nu == muscle_frog.model.nu and again.nkey == 1

@@ -1,0 +1,391 @@
+"""The model's JSON form, its validation, and the command line."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+
+import mujoco
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from frog_addon.cli import main
+from frog_addon.mjcf import build_model
+from frog_addon.model import (
+    AttachmentPoint,
+    Body,
+    Eye,
+    FrogSpec,
+    HingeJoint,
+    LightSource,
+    SpecFormatError,
+    VirtualMuscle,
+    WrapCylinder,
+    load_spec,
+    mirror_name,
+    save_spec,
+    side_of_name,
+    spec_from_json,
+    spec_to_json,
+)
+from frog_addon.presets import paper_frog
+from frog_addon.validation import ModelError, validate
+
+
+def messages(spec) -> list[str]:
+    return [str(p) for p in validate(spec)]
+
+
+def one_problem_containing(spec, *fragments) -> str:
+    found = [m for m in messages(spec) if all(f in m for f in fragments)]
+    assert found, f"no problem mentions {fragments}: {messages(spec)}"
+    return found[0]
+
+
+# --- JSON ---------------------------------------------------------------------
+
+
+def test_json_round_trip_is_exact():
+    spec = paper_frog()
+    assert spec_from_json(spec_to_json(spec)) == spec
+    skeleton = paper_frog(control_mode="skeleton", symmetric=False)
+    assert spec_from_json(spec_to_json(skeleton)) == skeleton
+
+
+def test_save_and_load(tmp_path):
+    spec = paper_frog()
+    path = tmp_path / "frog.json"
+    save_spec(spec, path)
+    assert load_spec(path) == spec
+    assert [p.name for p in tmp_path.iterdir()] == ["frog.json"]  # no temp file left
+
+
+@pytest.mark.parametrize(
+    ("edit", "fragment"),
+    [
+        (lambda d: d["spec"].__setitem__("name", 3), "spec.name: expected a string"),
+        (
+            lambda d: d["spec"]["bodies"][0].pop("semi_axes_m"),
+            "spec.bodies[0].semi_axes_m: missing",
+        ),
+        (
+            lambda d: d["spec"]["muscles"][3]["path"][0].__setitem__("body", None),
+            "spec.muscles[3].path[0].body: expected a string",
+        ),
+        (
+            lambda d: d["spec"]["joints"][1].__setitem__("range_rad", [0.1]),
+            "spec.joints[1].range_rad: expected a list of 2 numbers",
+        ),
+        (lambda d: d["spec"].__setitem__("control_mode", "torque"), "'muscle' or 'skeleton'"),
+        (lambda d: d["spec"].__setitem__("colour", "green"), "spec.colour: unknown field"),
+        (lambda d: d.__setitem__("schema_version", 99), "'schema_version' is 99"),
+        (lambda d: d.__setitem__("schema", "something.else"), "not a frog model file"),
+        (lambda d: d["spec"]["environment"].__setitem__("episode_steps", 2.5), "an integer"),
+    ],
+)
+def test_bad_json_names_the_field(edit, fragment):
+    document = json.loads(spec_to_json(paper_frog()))
+    edit(document)
+    with pytest.raises(SpecFormatError) as caught:
+        spec_from_json(json.dumps(document))
+    assert fragment in str(caught.value)
+
+
+def test_bad_json_reports_every_problem_at_once():
+    document = json.loads(spec_to_json(paper_frog()))
+    document["spec"]["name"] = 1
+    document["spec"]["bodies"][2]["mass_kg"] = "heavy"
+    del document["spec"]["eyes"]
+    with pytest.raises(SpecFormatError) as caught:
+        spec_from_json(json.dumps(document))
+    assert len(caught.value.problems) == 3
+
+
+def test_not_json_at_all():
+    with pytest.raises(SpecFormatError, match="not valid JSON"):
+        spec_from_json("{ nope")
+
+
+def test_left_right_names():
+    assert side_of_name("hip.L") == "left" and side_of_name("hip_R") == "right"
+    assert side_of_name("torso") == "centre" and side_of_name("LR") == "centre"
+    assert mirror_name("knee.L") == "knee.R" and mirror_name("foot-l") == "foot-r"
+    assert mirror_name("torso") == "torso"
+
+
+# --- validation: every bad input gives its message ----------------------------
+
+
+def test_the_paper_frog_is_valid():
+    assert validate(paper_frog()) == []
+
+
+def edited(**changes):
+    spec = copy.deepcopy(paper_frog())
+    for path, value in changes.items():
+        target = spec
+        *parents, last = path.split("__")
+        for part in parents:
+            target = target[int(part)] if part.isdigit() else getattr(target, part)
+        if last.isdigit():
+            target[int(last)] = value
+        else:
+            setattr(target, last, value)
+    return spec
+
+
+def test_duplicate_and_empty_names():
+    spec = paper_frog()
+    spec.muscles[1].name = spec.muscles[0].name
+    spec.joints[0].name = ""
+    one_problem_containing(spec, "muscle 'hip_extensor.L'", "rename all but one")
+    one_problem_containing(spec, "joint '#1'", "no name")
+
+
+def test_tree_problems():
+    spec = paper_frog()
+    spec.bodies.append(Body("pebble", (0.01, 0.01, 0.01), (1.0, 0.0, 0.0)))
+    one_problem_containing(spec, "2 roots", "pebble")
+    spec = paper_frog()
+    spec.joints[1].child = spec.joints[1].parent  # knee: child is its parent
+    one_problem_containing(spec, "child 'thigh.L' is also its parent")
+    spec = paper_frog()
+    # a loop: the hip joined back under the shank
+    spec.joints.append(
+        HingeJoint("loop", "shank.L", "torso", (0, 0, 0), (0, 1, 0), (-1.0, 1.0))
+    )
+    one_problem_containing(spec, "loop")
+
+
+def test_body_problems():
+    spec = paper_frog()
+    spec.bodies[3].semi_axes_m = (0.02, 0.0, 0.01)
+    spec.bodies[4].semi_axes_m = (0.02, -0.01, 0.01)
+    spec.bodies[5].mass_kg = -1.0
+    one_problem_containing(spec, f"body '{spec.bodies[3].name}'", "semi-axis must be > 0")
+    one_problem_containing(spec, f"body '{spec.bodies[4].name}'", "negatively scaled")
+    one_problem_containing(spec, "mass -1.0 kg")
+
+
+def test_joint_problems():
+    spec = paper_frog()
+    spec.joints[0].range_rad = (0.5, 0.5)
+    spec.joints[1].initial_angle_rad = 3.0
+    spec.joints[2].axis = (0.0, 0.0, 0.0)
+    one_problem_containing(spec, "joint 'hip.L'", "range", "is empty")
+    one_problem_containing(spec, "joint 'knee.L'", "initial angle", "outside its range")
+    one_problem_containing(spec, "joint 'ankle.L'", "has no direction")
+
+
+def test_muscle_problems():
+    spec = paper_frog()
+    spec.muscles[0].path = spec.muscles[0].path[:1]
+    spec.muscles[1].path = [
+        AttachmentPoint("thigh.L", (0, 0, 0)),
+        AttachmentPoint("thigh.L", (0.01, 0, 0)),
+    ]
+    spec.muscles[2].path[1] = AttachmentPoint("shank.L", spec.muscles[2].path[0].position_m)
+    spec.muscles[3].elastic_k_per_m = -1.0
+    spec.muscles[4].viscous_b_s_per_m = -0.1
+    spec.muscles[5].max_force_n = 0.0
+    spec.muscles[6].natural_length_m = -0.02
+    spec.muscles[7].path[0] = AttachmentPoint("", (0, 0, 0))
+    spec.muscles[8].wraps = [WrapCylinder("elbow.X", 0.01, (0, 0, 0))]
+    one_problem_containing(spec, "'hip_extensor.L'", "1 point(s)")
+    one_problem_containing(spec, "'hip_flexor.L'", "all its points are on 'thigh.L'")
+    one_problem_containing(spec, "'knee_extensor.L'", "at the same place")
+    one_problem_containing(spec, "'knee_flexor.L'", "K (elastic, 1/m) is -1.0")
+    one_problem_containing(spec, "'ankle_extensor.L'", "B (viscous, s/m) is -0.1")
+    one_problem_containing(spec, "'ankle_flexor.L'", "U (maximum force, N) is 0.0; make it > 0")
+    one_problem_containing(spec, "'tmt_extensor.L'", "L (natural length) is -0.02")
+    one_problem_containing(spec, "'semimembranosus.L'", "hook the point to a body")
+    one_problem_containing(spec, "'plantaris.L'", "joint 'elbow.X', which is no joint")
+
+
+def test_world_problems():
+    spec = paper_frog()
+    spec.light = None
+    spec.eyes = []
+    one_problem_containing(spec, "no light source")
+    one_problem_containing(spec, "no eyes")
+    spec = paper_frog()
+    spec.eyes[1] = dataclasses.replace(spec.eyes[1], side="left")
+    one_problem_containing(spec, "2 left eye(s)")
+
+
+def test_symmetry_problems():
+    spec = paper_frog()
+    spec.muscles = [m for m in spec.muscles if m.name != "plantaris.R"]
+    spec.joints[0].name = "hip.Left"  # a centre name now: no partner needed
+    one_problem_containing(spec, "muscle 'plantaris.L'", "no mirror partner 'plantaris.R'")
+    one_problem_containing(spec, "joint 'hip.R'", "no mirror partner 'hip.L'")
+    spec.symmetric = False
+    assert not any("mirror partner" in m for m in messages(spec))
+
+
+def test_every_problem_is_reported_not_only_the_first():
+    spec = paper_frog()
+    spec.light = None
+    spec.muscles[0].max_force_n = -5.0
+    spec.joints[3].range_rad = (1.0, -1.0)
+    spec.bodies[6].semi_axes_m = (0.0, 0.0, 0.0)
+    assert len(validate(spec)) == 4
+
+
+def test_nothing_invalid_reaches_mujoco():
+    spec = paper_frog()
+    spec.bodies[2].semi_axes_m = (0.0, 0.01, 0.01)
+    with pytest.raises(ModelError) as caught:
+        build_model(spec)
+    assert "semi-axis" in str(caught.value)
+
+
+# --- random models (hypothesis) ------------------------------------------------
+
+
+@st.composite
+def creatures(draw):
+    """A random valid creature: a tree of ellipsoids, hinges, muscles over
+    each joint, eyes on the root, a light."""
+    count = draw(st.integers(2, 6))
+    coordinate = st.floats(-0.3, 0.3)
+    size = st.floats(0.005, 0.08)
+    bodies, joints, muscles = [], [], []
+    for index in range(count):
+        bodies.append(
+            Body(
+                f"b{index}",
+                (draw(size), draw(size), draw(size)),
+                (draw(coordinate), draw(coordinate), draw(st.floats(0.0, 0.5))),
+                mass_kg=draw(st.none() | st.floats(0.01, 2.0)),
+            )
+        )
+    for index in range(1, count):
+        parent = draw(st.integers(0, index - 1))
+        low = draw(st.floats(-3.0, 0.0))
+        high = draw(st.floats(0.01, 3.0))
+        axis = draw(
+            st.tuples(coordinate, coordinate, coordinate).filter(
+                lambda a: sum(x * x for x in a) > 1e-3
+            )
+        )
+        joints.append(
+            HingeJoint(
+                f"j{index}", f"b{parent}", f"b{index}", bodies[index].position_m, axis,
+                (low, high), initial_angle_rad=draw(st.floats(low, high)),
+                damping_nms_per_rad=draw(st.floats(0.0, 0.1)),
+            )
+        )
+        a = bodies[parent].position_m
+        b = bodies[index].position_m
+        muscles.append(
+            VirtualMuscle(
+                f"m{index}", "centre",
+                [AttachmentPoint(f"b{parent}", a), AttachmentPoint(f"b{index}",
+                 (b[0] + 0.01, b[1], b[2] + 0.02))],
+                elastic_k_per_m=draw(st.floats(0.0, 50.0)),
+                viscous_b_s_per_m=draw(st.floats(0.0, 5.0)),
+                max_force_n=draw(st.floats(0.1, 100.0)),
+                tendon_stiffness_n_per_m=draw(st.floats(0.0, 100.0)),
+            )
+        )
+    root = bodies[0].position_m
+    eyes = [
+        Eye("eye.L", "left", "b0", (root[0], root[1] + 0.01, root[2])),
+        Eye("eye.R", "right", "b0", (root[0], root[1] - 0.01, root[2])),
+    ]
+    return FrogSpec(
+        "random", bodies, joints, muscles, LightSource((5.0, 0.0, 0.1)), eyes, "b0",
+        control_mode=draw(st.sampled_from(["muscle", "skeleton"])),
+    )
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(creatures())
+def test_random_valid_models_always_compile(spec):
+    assert validate(spec) == []
+    compiled = build_model(spec)
+    assert compiled.model.nbody == len(spec.bodies) + 1
+    data = mujoco.MjData(compiled.model)
+    mujoco.mj_resetDataKeyframe(compiled.model, data, compiled.layout.initial_key)
+    mujoco.mj_forward(compiled.model, data)
+    assert compiled.model.nu == (
+        len(spec.muscles) if spec.control_mode == "muscle" else len(spec.joints)
+    )
+
+
+CORRUPTIONS = [
+    lambda s: setattr(s.bodies[0], "semi_axes_m", (0.0, 0.01, 0.01)),
+    lambda s: setattr(s.bodies[-1], "mass_kg", 0.0),
+    lambda s: setattr(s.joints[0], "range_rad", (1.0, -1.0)),
+    lambda s: setattr(s.joints[0], "initial_angle_rad", 10.0),
+    lambda s: setattr(s.joints[0], "child", s.joints[0].parent),
+    lambda s: setattr(s.joints[0], "parent", "nowhere"),
+    lambda s: setattr(s.joints[0], "axis", (0.0, 0.0, 0.0)),
+    lambda s: setattr(s.muscles[0], "elastic_k_per_m", -1.0),
+    lambda s: setattr(s.muscles[0], "max_force_n", 0.0),
+    lambda s: setattr(s.muscles[0], "path", s.muscles[0].path[:1]),
+    lambda s: setattr(s.muscles[0], "natural_length_m", 0.0),
+    lambda s: s.bodies.append(dataclasses.replace(s.bodies[0], name="extra")),
+    lambda s: s.joints.append(dataclasses.replace(s.joints[0], name="again")),
+    lambda s: setattr(s, "light", None),
+    lambda s: setattr(s, "eyes", []),
+    lambda s: setattr(s, "head_body", "nobody"),
+    lambda s: setattr(s.bodies[1], "name", s.bodies[0].name),
+    lambda s: setattr(s.environment, "substeps", 0),
+]
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(creatures(), st.lists(st.sampled_from(range(len(CORRUPTIONS))), min_size=1, max_size=3))
+def test_random_invalid_models_give_the_validation_error(spec, corruption_ids):
+    for index in corruption_ids:
+        CORRUPTIONS[index](spec)
+    problems = validate(spec)
+    assert problems
+    with pytest.raises(ModelError):
+        build_model(spec)
+
+
+# --- command line ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("mode", "actuators"), [("muscle", 22), ("skeleton", 14)])
+def test_cli_exports_the_paper_frog(tmp_path, capsys, mode, actuators):
+    out = tmp_path / f"frog_{mode}.xml"
+    assert main(["export", "--preset", "paper", "--mode", mode, "-o", str(out)]) == 0
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.nu == actuators
+    assert f"{actuators} actuators" in capsys.readouterr().out
+
+
+def test_cli_round_trips_a_spec_and_validates_it(tmp_path, capsys):
+    path = tmp_path / "frog.json"
+    assert main(["spec", "--preset", "paper", "-o", str(path)]) == 0
+    assert main(["validate", str(path)]) == 0
+    assert "valid (16 bodies, 14 hinges, 22 muscles)" in capsys.readouterr().out
+    out = tmp_path / "frog.xml"
+    assert main(["export", "--spec", str(path), "-o", str(out)]) == 0
+    assert mujoco.MjModel.from_xml_path(str(out)).nu == 22
+
+
+def test_cli_refuses_an_invalid_model_and_keeps_the_old_file(tmp_path, capsys):
+    spec = paper_frog()
+    spec.muscles[0].elastic_k_per_m = -3.0
+    path = tmp_path / "bad.json"
+    save_spec(spec, path)
+    out = tmp_path / "frog.xml"
+    out.write_text("previous export")
+    assert main(["export", "--spec", str(path), "-o", str(out)]) == 2
+    assert out.read_text() == "previous export"
+    assert "K (elastic, 1/m) is -3.0" in capsys.readouterr().err
+    assert main(["validate", str(path)]) == 2
+
+
+def test_cli_reports_unreadable_files(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "missing.json")]) == 2
+    assert "cannot read the file" in capsys.readouterr().err
+    assert main(["export", "-o", str(tmp_path / "x.xml")]) == 2
+    assert "exactly one of --preset" in capsys.readouterr().err
