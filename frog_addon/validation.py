@@ -263,6 +263,18 @@ def _check_muscles(spec, body_names, report):
         for wrap in muscle.wraps:
             if wrap.joint not in joint_names:
                 report("muscle", name, f"it wraps around joint {wrap.joint!r}, which is no joint")
+                continue
+            joint = spec.joint(wrap.joint)
+            pairs = [{a.body, b.body} for a, b in zip(muscle.path, muscle.path[1:], strict=False)]
+            if {joint.parent, joint.child} not in pairs:
+                report(
+                    "muscle",
+                    name,
+                    f"it wraps around joint {wrap.joint!r} but no two consecutive points lie on"
+                    f" {joint.parent!r} and {joint.child!r}; put a point on each side of the joint",
+                )
+            if not _finite(wrap.side_point_m):
+                report("muscle", name, "its wrap's side point is not a finite number")
             if not (math.isfinite(wrap.radius_m) and wrap.radius_m > 0):
                 report("muscle", name, f"wrap radius {wrap.radius_m} m; make it > 0")
 
