@@ -1,0 +1,133 @@
+"""Double pole balancing against hand-computed values and independent scalar code."""
+
+import math
+
+import numpy as np
+import pytest
+
+from frog_addon import double_pole as dp
+from frog_addon.controller import ElmanNetworks, NetworkShape
+
+
+def scalar_accelerations(x_dot, t1, t1_dot, t2, t2_dot, force):
+    """Wieland (1991), written out for scalars: (x'', theta1'', theta2'')."""
+    g, cart_mass, mu_p = -9.8, 1.0, 2e-6
+    poles = ((0.1, 0.5, t1, t1_dot), (0.01, 0.05, t2, t2_dot))  # mass, half length, angle, rate
+    effective_force, effective_mass = 0.0, 0.0
+    for m, length, theta, theta_dot in poles:
+        friction = mu_p * theta_dot / (m * length)
+        effective_force += m * length * theta_dot**2 * math.sin(theta)
+        effective_force += 0.75 * m * math.cos(theta) * (friction + g * math.sin(theta))
+        effective_mass += m * (1 - 0.75 * math.cos(theta) ** 2)
+    x_acc = (force + effective_force) / (cart_mass + effective_mass)
+    theta_acc = []
+    for m, length, theta, theta_dot in poles:
+        friction = mu_p * theta_dot / (m * length)
+        theta_acc.append(
+            -3 / (4 * length) * (x_acc * math.cos(theta) + g * math.sin(theta) + friction)
+        )
+    return x_acc, theta_acc[0], theta_acc[1]
+
+
+def scalar_rk4(state, force, tau=0.01):
+    def f(s):
+        x_acc, a1, a2 = scalar_accelerations(s[1], s[2], s[3], s[4], s[5], force)
+        return [s[1], x_acc, s[3], a1, s[5], a2]
+
+    def shifted(h, k):
+        return [state[i] + h * k[i] for i in range(6)]
+
+    k1 = f(state)
+    k2 = f(shifted(tau / 2, k1))
+    k3 = f(shifted(tau / 2, k2))
+    k4 = f(shifted(tau, k3))
+    return [state[i] + tau / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) for i in range(6)]
+
+
+def test_initial_derivatives_by_hand():
+    # theta1 = 0.07, at rest, no force:
+    #   sin 0.07 = 0.0699428, cos 0.07 = 0.9975510
+    #   pole 1 on the cart: 0.75 * 0.1 * cos * (-9.8 sin) = -0.0512836 N
+    #   effective masses 0.1 * (1 - 0.75 cos^2) = 0.0253669 and 0.01 * 0.25 = 0.0025
+    #   x'' = -0.0512836 / 1.0278669 = -0.0498930
+    #   theta1'' = -0.75 / 0.5 * (x'' cos - 9.8 sin) = 1.102814
+    #   theta2'' = -0.75 / 0.05 * x'' = 0.748395
+    d = dp.derivatives(dp.initial_state(1), np.array([0.0]))[0]
+    np.testing.assert_allclose(
+        d, [0, -0.0498918, 0, 1.1028142, 0, 0.7483765], rtol=2e-5, atol=1e-12
+    )
+
+
+@pytest.mark.parametrize("action", [0.0, 0.3, 0.5, 1.0])
+def test_first_action_equals_scalar_rk4_twice(action):
+    force = (action - 0.5) * 20
+    expected = scalar_rk4(scalar_rk4([0, 0, 0.07, 0, 0, 0], force), force)
+    got = dp.apply_action(dp.initial_state(1), np.array([action]))[0]
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_many_random_states_equal_the_scalar_code():
+    rng = np.random.default_rng(0)
+    states = rng.uniform(-0.5, 0.5, (20, 6))
+    actions = rng.uniform(0, 1, 20)
+    got = dp.apply_action(states, actions)
+    for state, action, row in zip(states, actions, got, strict=True):
+        force = (action - 0.5) * 20
+        np.testing.assert_allclose(
+            row, scalar_rk4(scalar_rk4(list(state), force), force), rtol=1e-11
+        )
+
+
+def test_force_limits_and_upright_equilibrium():
+    np.testing.assert_allclose(dp.force_from_action(np.array([0.0, 0.5, 1.0])), [-10, 0, 10])
+    upright = np.zeros((1, 6))
+    np.testing.assert_array_equal(dp.apply_action(upright, np.array([0.5])), upright)
+    # a mirrored state moves mirrored
+    state = dp.initial_state(1)
+    np.testing.assert_allclose(
+        dp.apply_action(-state, np.array([0.3])),
+        -dp.apply_action(state, np.array([0.7])),
+        rtol=1e-13,
+    )
+
+
+def test_bounds_and_inputs():
+    states = np.zeros((5, 6))
+    states[1, 0] = 2.41
+    states[2, 2] = -0.6284
+    states[3, 4] = 0.6283
+    states[4, 0] = -2.4
+    np.testing.assert_array_equal(dp.within_bounds(states), [True, False, False, True, True])
+    state = np.array([[1.2, 9.0, 0.26, 9.0, -0.13, 9.0]])  # velocities are not inputs
+    np.testing.assert_allclose(dp.network_inputs(state), [[0.25, 0.5, -0.25, 0.5]])
+
+
+def test_balance_steps_equal_an_independent_episode_loop():
+    rng = np.random.default_rng(5)
+    shape = NetworkShape(4, 3, 1)
+    genomes = rng.uniform(-2, 2, (6, 3, shape.genome_length))
+    genomes[0] = 0.0  # output 0.5: no force, the poles just fall
+    steps = dp.balance_steps(ElmanNetworks.from_neuron_genomes(shape, genomes), max_steps=500)
+    for p in range(6):
+        network = ElmanNetworks.from_neuron_genomes(shape, genomes[p : p + 1])
+        state = [0, 0, 0.07, 0, 0, 0]
+        balanced = 0
+        while balanced < 500:
+            inputs = np.array([[state[0] / 4.8, state[2] / 0.52, state[4] / 0.52, 0.5]])
+            force = (network.step(inputs)[0, 0] - 0.5) * 20
+            state = scalar_rk4(scalar_rk4(state, force), force)
+            if abs(state[0]) > 2.4 or abs(state[2]) > 0.628329 or abs(state[4]) > 0.628329:
+                break
+            balanced += 1
+        assert steps[p] == balanced
+    assert 0 < steps[0] < 100  # falling from 0.07 rad takes about a second
+
+
+def test_cost_is_steps_to_go():
+    np.testing.assert_array_equal(dp.balance_cost(np.array([0, 10, 100_000])), [100_000, 99_990, 0])
+
+
+def test_network_shape_is_checked():
+    wrong = ElmanNetworks.from_neuron_genomes(NetworkShape(5, 2, 1), np.zeros((1, 2, 8)))
+    with pytest.raises(ValueError, match="4 inputs"):
+        dp.balance_steps(wrong)

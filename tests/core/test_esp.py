@@ -1,0 +1,282 @@
+"""ESP: sampling, neuron fitness, selection, crossover, mutation, burst, state."""
+
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from frog_addon.esp import Esp, EspSettings, bounded_cauchy, uniform_crossover
+
+
+def settings(**overrides):
+    values = dict(n_subpopulations=4, genome_length=6, subpop_size=10, trials_per_neuron=10)
+    values.update(overrides)
+    return EspSettings(**values)
+
+
+def sphere_costs(generation):
+    return ((generation.genomes - 1.0) ** 2).sum(axis=(1, 2))
+
+
+def test_table2_defaults():
+    s = EspSettings(n_subpopulations=20, genome_length=38)
+    assert (s.subpop_size, s.trials_per_neuron, s.stagnation_generations) == (10, 10, 5)
+    assert s.networks_per_generation == 100
+    assert s.init_weight_range == 6.0 and s.burst_scale == 0.3
+
+
+def test_initial_weights_uniform_in_range():
+    esp = Esp(settings(n_subpopulations=20, genome_length=50), seed=0)
+    assert esp.subpopulations.min() >= -6 and esp.subpopulations.max() <= 6
+    assert esp.subpopulations.min() < -5.9 and esp.subpopulations.max() > 5.9
+
+
+def test_networks_draw_one_neuron_per_subpopulation_and_trials_average_the_setting():
+    s = settings(trials_per_neuron=7)
+    esp = Esp(s, seed=1)
+    generation = esp.ask()
+    assert generation.neuron_indices.shape == (70, 4)
+    assert generation.genomes.shape == (70, 4, 6)
+    for n in range(70):
+        for i in range(4):
+            np.testing.assert_array_equal(
+                generation.genomes[n, i], esp.subpopulations[i, generation.neuron_indices[n, i]]
+            )
+    for i in range(4):
+        counts = np.bincount(generation.neuron_indices[:, i], minlength=10)
+        assert counts.mean() == 7  # trials per neuron, on average
+        assert counts.min() != counts.max()  # drawn with replacement, not a permutation
+
+
+def test_neuron_fitness_is_the_mean_of_its_networks_and_unpicked_neurons_are_worst():
+    esp = Esp(settings(), seed=2)
+    generation = esp.ask()
+    costs = np.random.default_rng(0).uniform(0, 100, 100)
+    # make sure one neuron of subpopulation 0 is never drawn
+    generation.neuron_indices[:, 0][generation.neuron_indices[:, 0] == 3] = 4
+    esp._pending = generation.neuron_indices
+    esp.tell(costs)
+    for i in range(4):
+        for j in range(10):
+            mask = generation.neuron_indices[:, i] == j
+            if mask.any():
+                assert esp.neuron_fitness[i, j] == pytest.approx(costs[mask].mean(), rel=1e-12)
+            else:
+                assert esp.neuron_fitness[i, j] == math.inf
+    assert esp.neuron_fitness[0, 3] == math.inf
+
+
+def test_nan_costs_count_as_worst_and_are_reported():
+    esp = Esp(settings(), seed=3)
+    esp.ask()
+    costs = np.arange(100.0)
+    costs[[5, 9]] = np.nan
+    costs[7] = np.inf
+    report = esp.tell(costs)
+    assert report.n_worst == 3
+    assert report.best_fitness == 0.0
+    finite = np.delete(costs, [5, 7, 9])
+    assert report.mean_fitness == pytest.approx(finite.mean())
+
+
+def test_elitism_keeps_the_top_quarter_unchanged_and_crossover_only_replaces_the_worst():
+    s = settings(mutation_probability=0.0)
+    esp = Esp(s, seed=4)
+    generation = esp.ask()
+    before = esp.subpopulations.copy()
+    esp.tell(sphere_costs(generation))
+    n_elite = s.n_elite
+    assert n_elite == 2
+    for i in range(4):
+        order = np.argsort(esp.neuron_fitness[i], kind="stable")
+        ranked = before[i][order]
+        after = esp.subpopulations[i]
+        # the elite (and, without mutation, every rank above the children) survive
+        np.testing.assert_array_equal(after[: 10 - 2 * n_elite], ranked[: 10 - 2 * n_elite])
+        # each child weight comes from an elite parent
+        elite = ranked[:n_elite]
+        for child in after[10 - 2 * n_elite :]:
+            assert np.all(np.any(child[None, :] == elite, axis=0))
+
+
+def test_elitism_keeps_the_best_neuron_of_each_subpopulation():
+    esp = Esp(settings(), seed=5)
+    for _ in range(3):
+        generation = esp.ask()
+        before = esp.subpopulations.copy()
+        report = esp.tell(sphere_costs(generation))
+        assert not report.burst_mutation
+        for i in range(4):
+            best = int(np.argmin(esp.neuron_fitness[i]))
+            np.testing.assert_array_equal(esp.subpopulations[i, 0], before[i, best])
+
+
+def test_uniform_crossover_children_are_complementary():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=1000), rng.normal(size=1000)
+    child_a, child_b = uniform_crossover(a, b, rng)
+    from_a = child_a == a
+    np.testing.assert_array_equal(child_a, np.where(from_a, a, b))
+    np.testing.assert_array_equal(child_b, np.where(from_a, b, a))
+    assert 400 < from_a.sum() < 600
+
+
+def test_mutation_changes_one_weight_of_each_neuron_below_the_elite_only():
+    # One subpopulation: the crossover draws come before the mutation draws, so
+    # the runs with and without mutation differ by mutation alone.
+    plain = Esp(settings(n_subpopulations=1, mutation_probability=0.0), seed=6)
+    mutated = Esp(settings(n_subpopulations=1, mutation_probability=1.0), seed=6)
+    for esp in (plain, mutated):
+        esp.tell(sphere_costs(esp.ask()))
+    difference = mutated.subpopulations[0] - plain.subpopulations[0]
+    n_elite = plain.settings.n_elite
+    assert not difference[:n_elite].any()
+    changed = np.count_nonzero(difference, axis=1)
+    np.testing.assert_array_equal(changed[n_elite:], 1)
+    assert np.all(np.abs(difference) <= 10.0)
+
+
+def test_mutation_probability_is_honoured():
+    changed = []
+    for seed in range(60):
+        plain = Esp(settings(n_subpopulations=1, mutation_probability=0.0), seed=seed)
+        mutated = Esp(settings(n_subpopulations=1, mutation_probability=0.4), seed=seed)
+        for esp in (plain, mutated):
+            esp.tell(sphere_costs(esp.ask()))
+        below_elite = slice(plain.settings.n_elite, None)
+        difference = mutated.subpopulations[0, below_elite] != plain.subpopulations[0, below_elite]
+        changed.extend(np.any(difference, axis=1))
+    assert 0.3 < np.mean(changed) < 0.5  # 480 neurons, p = 0.4
+
+
+def test_burst_mutation_fires_after_exactly_b_stagnant_generations():
+    b = 3
+    esp = Esp(settings(stagnation_generations=b), seed=8)
+    bursts = []
+    for number in range(2 * (b + 1) + 1):
+        esp.ask()
+        report = esp.tell(np.full(100, 5.0))  # never improves after generation 0
+        assert report.number == number
+        bursts.append(report.burst_mutation)
+    # generation 0 improves (from nothing); 1..b stagnate, the burst follows
+    # generation b; it resets the count, so b+1..2b stagnate and the next follows 2b
+    assert [n for n, burst in enumerate(bursts) if burst] == [b, 2 * b]
+
+
+def test_an_improvement_resets_the_stagnation_count():
+    b = 3
+    esp = Esp(settings(stagnation_generations=b), seed=9)
+    costs_by_generation = [5.0, 5.0, 4.0, 4.0, 4.0, 4.0, 4.0]
+    bursts = []
+    for cost in costs_by_generation:
+        esp.ask()
+        bursts.append(esp.tell(np.full(100, cost)).burst_mutation)
+    assert bursts == [False, False, False, False, False, True, False]
+
+
+def test_burst_mutation_rebuilds_every_subpopulation_around_the_best_network():
+    b = 2
+    esp = Esp(settings(stagnation_generations=b), seed=10)
+    best_costs = []
+    for _ in range(b + 1):
+        generation = esp.ask()
+        costs = sphere_costs(generation) + 1000.0 * esp.generation  # later is worse
+        best_costs.append((costs.min(), generation.genomes[np.argmin(costs)].copy()))
+        report = esp.tell(costs)
+    assert report.burst_mutation
+    best_cost, best_network = min(best_costs, key=lambda item: item[0])
+    assert esp.best_fitness == best_cost
+    np.testing.assert_array_equal(esp.best_genome, best_network)
+    # slot 0 is the best network's neuron, the others are it plus Cauchy noise
+    np.testing.assert_array_equal(esp.subpopulations[:, 0], best_network)
+    noise = esp.subpopulations[:, 1:] - best_network[:, None, :]
+    assert np.all(noise != 0) and np.all(np.abs(noise) <= 10.0)
+    # Cauchy(0.3): median |delta| = 0.3
+    assert 0.2 < np.median(np.abs(noise)) < 0.4
+
+
+def test_bounded_cauchy_respects_limit_and_scale():
+    rng = np.random.default_rng(0)
+    delta = bounded_cauchy(rng, 0.3, 10.0, 200_000)
+    assert np.abs(delta).max() <= 10.0
+    # the median of |Cauchy(0.3)| cut at 10: P(|X| < m) = P(|X| <= 10) / 2
+    kept = 2 / math.pi * math.atan(10.0 / 0.3)
+    expected_median = 0.3 * math.tan(math.pi / 2 * kept / 2)
+    assert np.median(np.abs(delta)) == pytest.approx(expected_median, rel=0.01)
+
+
+def test_esp_minimises():
+    esp = Esp(settings(), seed=11)
+    first = None
+    for _ in range(40):
+        report = esp.tell(sphere_costs(esp.ask()))
+        first = report.best_fitness if first is None else first
+    assert esp.best_fitness < 0.3 * first
+    assert esp.best_fitness == report.best_fitness_so_far
+
+
+def run(esp, generations):
+    reports = []
+    for _ in range(generations):
+        reports.append(esp.tell(sphere_costs(esp.ask())))
+    return reports
+
+
+def test_same_seed_same_run_and_another_seed_another():
+    a, b, c = (Esp(settings(stagnation_generations=2), seed=s) for s in (12, 12, 13))
+    assert run(a, 15) == run(b, 15)
+    np.testing.assert_array_equal(a.subpopulations, b.subpopulations)
+    run(c, 15)
+    assert not np.array_equal(a.subpopulations, c.subpopulations)
+
+
+def roundtrip(esp):
+    """Through JSON text and an .npz file, as a checkpoint does."""
+    meta, arrays = esp.state_dict()
+    text = json.dumps(meta, allow_nan=False)
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    buffer.seek(0)
+    with np.load(buffer, allow_pickle=False) as loaded:
+        return Esp.from_state_dict(json.loads(text), dict(loaded))
+
+
+def test_save_restore_mid_run_continues_bit_identically():
+    uninterrupted = Esp(settings(stagnation_generations=2), seed=14)
+    reports = run(uninterrupted, 20)
+
+    interrupted = Esp(settings(stagnation_generations=2), seed=14)
+    first = run(interrupted, 7)
+    restored = roundtrip(interrupted)
+    # between ask and tell as well
+    generation = restored.ask()
+    restored = roundtrip(restored)
+    np.testing.assert_array_equal(restored.pending.genomes, generation.genomes)
+    rest = [restored.tell(sphere_costs(restored.pending))] + run(restored, 12)
+    assert first + rest == reports
+    np.testing.assert_array_equal(restored.subpopulations, uninterrupted.subpopulations)
+    np.testing.assert_array_equal(restored.best_genome, uninterrupted.best_genome)
+    assert restored.rng.bit_generator.state == uninterrupted.rng.bit_generator.state
+
+
+def test_foreign_state_is_refused_clearly():
+    meta, arrays = Esp(settings(), seed=0).state_dict()
+    with pytest.raises(ValueError, match="not an ESP state"):
+        Esp.from_state_dict({**meta, "format": "something.else"}, arrays)
+    with pytest.raises(ValueError, match="subpopulations"):
+        Esp.from_state_dict(meta, {**arrays, "subpopulations": np.zeros((1, 2, 3))})
+    with pytest.raises(ValueError, match="bit generator"):
+        Esp.from_state_dict({**meta, "rng_state": {"bit_generator": "os.system"}}, arrays)
+
+
+def test_ask_tell_order_is_enforced():
+    esp = Esp(settings(), seed=0)
+    with pytest.raises(RuntimeError, match="without a pending ask"):
+        esp.tell(np.zeros(100))
+    esp.ask()
+    with pytest.raises(RuntimeError, match="twice"):
+        esp.ask()
+    with pytest.raises(ValueError, match="one cost per network, 100"):
+        esp.tell(np.zeros(99))
