@@ -21,7 +21,7 @@ from .validation import ModelError, validate
 
 PRESETS = ("paper",)
 # Modules that add subcommands: each has add_subcommands(subparsers).
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = (".cli_evolve",)
 
 EXIT_USER_ERROR = 2
 

@@ -36,8 +36,9 @@ Sharp edges:
   A network is one neuron per hidden unit: genomes (P, H, genome_length), where
   row i of a network is hidden unit i.
 - step() keeps the hidden state between calls; reset() zeroes it. Arrays are
-  float64 throughout. A network's outputs do not depend on which other
-  networks share its batch.
+  float64 throughout. A network's outputs do not depend, to the last bit, on
+  which or how many other networks share its batch (no matmul: see
+  _weighted_sum), so a batch evaluation and a single replay agree exactly.
 """
 
 from __future__ import annotations
@@ -128,11 +129,15 @@ class ElmanNetworks:
                 raise ValueError(f"{name} must have shape {(n_networks, *tail)}, got {array.shape}")
         self.shape = shape
         self.output_kind = output_kind
-        # Inputs and the previous hidden state are multiplied in one matmul:
-        # [W_in | W_rec] @ [x ; h], half the numpy calls of two products.
-        self._w_hidden = np.ascontiguousarray(np.concatenate([w_in, w_rec], axis=2))
-        self._w_out = np.ascontiguousarray(w_out)
-        self._stacked = np.zeros((n_networks, shape.n_inputs + shape.n_hidden, 1))
+        # Weights stored input-major, (n_inputs + n_hidden, P, n_hidden) and
+        # (n_hidden, P, n_outputs), for step()'s fixed-order accumulation.
+        self._w_hidden = np.ascontiguousarray(
+            np.concatenate([w_in, w_rec], axis=2).transpose(2, 0, 1)
+        )
+        self._w_out = np.ascontiguousarray(w_out.transpose(2, 0, 1))
+        self._stacked = np.zeros((shape.n_inputs + shape.n_hidden, n_networks, 1))
+        self._product = np.zeros((n_networks, shape.n_hidden))
+        self._output_product = np.zeros((n_networks, shape.n_outputs))
         self.hidden = np.zeros((n_networks, shape.n_hidden))
 
     @classmethod
@@ -144,17 +149,17 @@ class ElmanNetworks:
 
     @property
     def n_networks(self) -> int:
-        return self._w_hidden.shape[0]
+        return self._w_hidden.shape[1]
 
     def subset(self, networks: np.ndarray) -> ElmanNetworks:
         """The networks at these indices (or boolean mask), hidden state included."""
         n_in = self.shape.n_inputs
-        w_hidden = self._w_hidden[networks]
+        w_hidden = self._w_hidden[:, networks].transpose(1, 2, 0)
         chosen = ElmanNetworks(
             self.shape,
             w_hidden[:, :, :n_in],
             w_hidden[:, :, n_in:],
-            self._w_out[networks],
+            self._w_out[:, networks].transpose(1, 2, 0),
             output_kind=self.output_kind,
         )
         chosen.hidden[...] = self.hidden[networks]
@@ -168,11 +173,29 @@ class ElmanNetworks:
         """One step of every network: inputs (P, n_inputs) -> outputs (P, n_outputs)."""
         n_in = self.shape.n_inputs
         stacked = self._stacked
-        stacked[:, :n_in, 0] = inputs
-        stacked[:, n_in:, 0] = self.hidden
-        hidden = sigmoid(np.matmul(self._w_hidden, stacked))
-        self.hidden[...] = hidden[:, :, 0]
-        activation = np.matmul(self._w_out, hidden)[:, :, 0]
+        stacked[:n_in, :, 0] = inputs.T
+        stacked[n_in:, :, 0] = self.hidden.T
+        hidden = sigmoid(_weighted_sum(self._w_hidden, stacked, self._product))
+        self.hidden[...] = hidden
+        column = hidden.T[:, :, None]
+        activation = _weighted_sum(self._w_out, column, self._output_product)
         if self.output_kind == "sigmoid":
             return sigmoid(activation)
         return np.tanh(activation)
+
+
+def _weighted_sum(weights: np.ndarray, values: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """sum_k weights[k] * values[k] over the first axis, in a fixed order.
+
+    weights (K, P, n), values (K, P, 1) -> (P, n). Elementwise products added
+    one k at a time: every network's result is rounded the same way whatever
+    the number of networks P, unlike matmul, whose BLAS kernels change with
+    the shapes. That makes a genome's fitness in a batch of any size
+    bit-identical to its replay alone (chaotic contact dynamics would turn a
+    last-bit difference into a different jump).
+    """
+    total = weights[0] * values[0]
+    for k in range(1, weights.shape[0]):
+        np.multiply(weights[k], values[k], out=scratch)
+        total += scratch
+    return total

@@ -1,0 +1,197 @@
+"""The engine's commands: `evolve` and `replay` (hooked into cli.py through
+`cli.COMMAND_MODULES`).
+
+    python -m frog_addon evolve --preset paper --mode muscle --generations 100 --seed 1 --out runs/x
+    python -m frog_addon evolve --resume runs/x          # continue a cancelled run
+    python -m frog_addon replay runs/x                   # best network -> trajectory.json/.npz
+
+`evolve` shows a progress bar (tqdm when installed), checkpoints every
+generation into the run folder, and at the end replays the best network into
+the folder's trajectory. Ctrl-C cancels cleanly: the folder keeps the last
+complete generation and `--resume` continues it bit-identically. Fitness is
+the head's distance to the light summed over the episode: lower is better.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import queue
+import sys
+import time
+from pathlib import Path
+
+from .cli import UserError, add_model_arguments, spec_from_arguments
+from .run import EvolutionRun, RunFolderError, RunSettings
+
+
+def add_subcommands(commands) -> None:
+    evolve = commands.add_parser(
+        "evolve",
+        help="evolve a controller with ESP (checkpointed run folder)",
+        description="Evolve a recurrent controller with ESP. Fitness: summed head-to-light "
+        "distance, lower is better.",
+    )
+    add_model_arguments(evolve)
+    evolve.add_argument("--mode", choices=("muscle", "skeleton"), help="control mode")
+    evolve.add_argument("--out", type=Path, help="the run folder to create")
+    evolve.add_argument("--resume", type=Path, metavar="RUN", help="continue the run in RUN")
+    defaults = RunSettings()
+    evolve.add_argument("--generations", type=int, help=f"default {defaults.generations}")
+    evolve.add_argument("--seed", type=int, default=defaults.seed)
+    evolve.add_argument("--hidden", type=int, default=defaults.n_hidden, help="hidden neurons")
+    evolve.add_argument("--subpop-size", type=int, default=defaults.subpop_size)
+    evolve.add_argument("--trials", type=int, default=defaults.trials_per_neuron)
+    evolve.add_argument(
+        "--stagnation",
+        type=int,
+        default=defaults.stagnation_generations,
+        help="burst mutation after this many generations without improvement",
+    )
+    evolve.add_argument(
+        "--asymmetric",
+        action="store_true",
+        help="drive each side on its own (default: the model's symmetric setting)",
+    )
+    evolve.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
+    evolve.add_argument("--no-replay", action="store_true", help="skip the final replay")
+    evolve.set_defaults(handler=_evolve)
+
+    replay = commands.add_parser("replay", help="replay a run's best network into its folder")
+    replay.add_argument("run", type=Path, help="the run folder")
+    replay.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
+    replay.set_defaults(handler=_replay)
+
+
+def _open_run(arguments) -> EvolutionRun:
+    if arguments.resume is not None:
+        if arguments.out is not None or arguments.preset or arguments.spec:
+            raise UserError("--resume RUN continues a run: leave out --out, --preset and --spec")
+        return EvolutionRun.resume(
+            arguments.resume, generations=arguments.generations, nthread=arguments.threads
+        )
+    if arguments.out is None:
+        raise UserError("give --out FOLDER for a new run (or --resume FOLDER)")
+    spec = spec_from_arguments(arguments)
+    generations = (
+        RunSettings().generations if arguments.generations is None else arguments.generations
+    )
+    try:
+        settings = RunSettings(
+            mode=arguments.mode or spec.control_mode,
+            symmetric=spec.symmetric and not arguments.asymmetric,
+            n_hidden=arguments.hidden,
+            generations=generations,
+            seed=arguments.seed,
+            subpop_size=arguments.subpop_size,
+            trials_per_neuron=arguments.trials,
+            stagnation_generations=arguments.stagnation,
+        )
+    except ValueError as error:
+        raise UserError(str(error)) from None
+    return EvolutionRun.create(arguments.out, spec, settings, nthread=arguments.threads)
+
+
+class _Progress:
+    """A tqdm bar when tqdm is installed, one line per generation otherwise."""
+
+    def __init__(self, run: EvolutionRun):
+        status = run.poll()
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            self.bar = None
+        else:
+            self.bar = tqdm(total=status.generations, initial=status.generation, unit="gen")
+
+    def update(self, event) -> None:
+        text = (
+            f"best {event.best_fitness:.2f} mean {event.mean_fitness:.2f} "
+            f"{event.evaluations_per_s:.0f} evals/s"
+            + (" burst" if event.burst_mutation else "")
+            + (f" diverged {event.n_diverged}" if event.n_diverged else "")
+        )
+        if self.bar is None:
+            eta = f", ETA {event.eta_s:.0f} s" if math.isfinite(event.eta_s) else ""
+            print(f"generation {event.generation}/{event.generations}: {text}{eta}", flush=True)
+        else:
+            self.bar.set_postfix_str(text, refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _evolve(arguments) -> int:
+    try:
+        run = _open_run(arguments)
+    except RunFolderError as error:
+        raise UserError(str(error)) from None
+    settings = run.settings
+    print(
+        f"run {run.folder}: {settings.mode} mode, "
+        f"{'symmetric' if settings.symmetric else 'asymmetric'} I/O, network "
+        f"{run.shape.n_inputs}-{run.shape.n_hidden}-{run.shape.n_outputs}, "
+        f"{run.esp.settings.networks_per_generation} networks per generation, "
+        f"{run.evaluator.nthread} threads, generation {run.esp.generation}/{settings.generations}"
+    )
+    started = time.perf_counter()
+    progress = _Progress(run)
+    run.start()
+    final = None
+    try:
+        while final is None:
+            try:
+                event = run.events.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if event.kind == "generation":
+                progress.update(event)
+            else:
+                final = event
+    except KeyboardInterrupt:
+        run.cancel()
+        run.join()
+        progress.close()
+        print(f"cancelled; continue with: python -m frog_addon evolve --resume {run.folder}")
+        return 130
+    run.join()
+    progress.close()
+    if final.kind == "failed":
+        print(f"error: the run failed: {final.message}", file=sys.stderr)
+        return 1
+    diverged = sum(entry["n_diverged"] for entry in run.history)
+    print(
+        f"{final.kind}: {final.generation}/{final.generations} generations, "
+        f"{final.evaluations} evaluations in {time.perf_counter() - started:.1f} s this session; "
+        f"best fitness {final.best_fitness:.3f} (summed head-to-light distance, m; lower is "
+        f"better); {diverged} diverged simulations"
+    )
+    if final.kind == "finished" and not arguments.no_replay:
+        _write_replay(run)
+    return 0
+
+
+def _write_replay(run: EvolutionRun) -> None:
+    from .trajectory import replay, save_trajectory
+
+    trajectory = replay(run.compiled, run.best_genome, run.settings.symmetric)
+    json_path, _ = save_trajectory(trajectory, run.folder)
+    head = trajectory.head_position_m
+    print(
+        f"replayed the best network: {json_path} ({trajectory.n_frames} frames), fitness "
+        f"{trajectory.fitness:.3f}; head moved {head[-1, 0] - head[0, 0]:+.3f} m forward (x), "
+        f"highest {head[:, 2].max():.3f} m"
+    )
+
+
+def _replay(arguments) -> int:
+    try:
+        run = EvolutionRun.resume(arguments.run, nthread=1)
+    except RunFolderError as error:
+        raise UserError(str(error)) from None
+    if run.esp.generation == 0:
+        raise UserError(f"{arguments.run}: no generation evaluated yet; nothing to replay")
+    _write_replay(run)
+    return 0

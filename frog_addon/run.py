@@ -1,0 +1,529 @@
+"""An evolution run: ESP on a frog model, in a background thread, checkpointed.
+
+A run lives in its folder (the *run folder*): the model, the settings, a
+checkpoint after every generation, and later the replayed trajectory. It can
+be started, polled, cancelled and resumed; resumed, it ends bit-identical to a
+run never interrupted.
+
+  run = EvolutionRun.create("runs/x", presets.paper_frog(), RunSettings(mode="muscle"))
+  run.start()                          # background thread; or run.run() to block
+  event = run.events.get()             # ProgressEvent: generation, best, evals/s, ETA
+  run.cancel(); run.join()
+  run = EvolutionRun.resume("runs/x"); run.run()
+
+Files in the run folder (JSON and .npz only; nothing is pickled, so a folder
+from elsewhere cannot run code when opened):
+
+- ``run.json``: format marker, RunSettings, the SHA-256 of ``spec.json``;
+- ``spec.json``: the FrogSpec (model.save_spec); ``model.xml``: its MJCF;
+- ``checkpoint.json``: ESP's metadata, the per-generation history, and the
+  name and SHA-256 of its arrays file ``checkpoint-<generation>.npz``;
+- ``trajectory.json`` + ``trajectory.npz``: the best network replayed
+  (trajectory.py), written by replay_best().
+
+Sharp edges:
+
+- Every file is written to a temporary name and moved into place with
+  os.replace. The arrays file of each checkpoint has its own name and the
+  JSON that points to it is replaced last, so a crash at any moment leaves the
+  previous complete checkpoint; older arrays files are deleted afterwards.
+- A missing, corrupt or foreign file raises RunFolderError naming the file; the
+  folder is left untouched.
+- Progress goes to ``events`` (a queue.Queue) and to an optional callback, both
+  called from the worker thread: a UI must hand them over to its own thread
+  (Blender: a timer draining the queue). Nothing here touches any UI.
+- cancel() stops within one control step; the generation in progress is
+  dropped and is run again on resume (the checkpoint precedes it).
+- The thread count only changes speed, never results; it is not saved.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import queue
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from .esp import Esp, EspSettings
+from .model import FrogSpec, SpecFormatError, load_spec, save_spec
+
+RUN_FORMAT = "frog_addon.run"
+CHECKPOINT_FORMAT = "frog_addon.checkpoint"
+FORMAT_VERSION = 1
+RUN_FILE = "run.json"
+SPEC_FILE = "spec.json"
+MODEL_FILE = "model.xml"
+CHECKPOINT_FILE = "checkpoint.json"
+
+
+class RunFolderError(Exception):
+    """A run folder's file is missing, corrupt or not ours; the message names it."""
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What a run evolves and how; defaults are the paper's (Tables 1 and 2)."""
+
+    mode: str = "muscle"
+    """"muscle" (outputs are muscle activations) or "skeleton" (joint servo targets)."""
+    symmetric: bool = True
+    """One output drives an actuator and its mirror partner; one side's joints are inputs."""
+    n_hidden: int = 20
+    generations: int = 100
+    seed: int = 1
+    subpop_size: int = 10
+    trials_per_neuron: int = 10
+    stagnation_generations: int = 5
+
+    def __post_init__(self):
+        if self.mode not in ("muscle", "skeleton"):
+            raise ValueError(f"RunSettings.mode must be 'muscle' or 'skeleton', got {self.mode!r}")
+        for name in ("n_hidden", "generations", "subpop_size", "trials_per_neuron"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise ValueError(f"RunSettings.{name} must be a positive integer, got {value!r}")
+
+    def esp_settings(self, genome_length: int) -> EspSettings:
+        return EspSettings(
+            n_subpopulations=self.n_hidden,
+            genome_length=genome_length,
+            subpop_size=self.subpop_size,
+            trials_per_neuron=self.trials_per_neuron,
+            stagnation_generations=self.stagnation_generations,
+        )
+
+    @classmethod
+    def from_json(cls, data: dict) -> RunSettings:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown run settings {unknown}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
+class ProgressEvent:
+    """One report of a run; fitness is the summed head-to-light distance (m), lower is better."""
+
+    kind: str
+    """"generation" (one finished), "finished", "cancelled" or "failed"."""
+    generation: int
+    """Generations completed."""
+    generations: int
+    evaluations: int
+    best_fitness: float
+    """Best network so far (inf before any)."""
+    generation_best_fitness: float = math.nan
+    mean_fitness: float = math.nan
+    n_diverged: int = 0
+    burst_mutation: bool = False
+    evaluations_per_s: float = math.nan
+    eta_s: float = math.nan
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class RunStatus:
+    state: str
+    """"ready", "running", "finished", "cancelled" or "failed"."""
+    generation: int
+    generations: int
+    evaluations: int
+    best_fitness: float
+    error: str | None = None
+
+
+@dataclass
+class _Checkpoint:
+    esp: Esp
+    history: list[dict] = field(default_factory=list)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _finite_or_none(value: float):
+    return float(value) if math.isfinite(value) else None
+
+
+def _float_or_inf(value) -> float:
+    return math.inf if value is None else float(value)
+
+
+def _write_atomically(path: Path, write: Callable[[object], None], binary: bool) -> None:
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        mode, encoding = ("wb", None) if binary else ("w", "utf-8")
+        with os.fdopen(handle, mode, encoding=encoding) as stream:
+            write(stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def write_json_atomically(path: Path, document: dict) -> None:
+    text = json.dumps(document, indent=1, allow_nan=False)
+    _write_atomically(Path(path), lambda stream: stream.write(text + "\n"), binary=False)
+
+
+def write_npz_atomically(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    _write_atomically(Path(path), lambda stream: np.savez(stream, **arrays), binary=True)
+
+
+def read_json(path: Path, what: str) -> dict:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RunFolderError(f"{path}: missing ({what})") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise RunFolderError(f"{path}: cannot read {what}: {error}") from None
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise RunFolderError(f"{path}: not valid JSON ({error}); {what} is corrupt") from None
+    if not isinstance(document, dict):
+        raise RunFolderError(f"{path}: {what} must be a JSON object")
+    return document
+
+
+def read_npz(path: Path, sha256: str | None, what: str) -> dict[str, np.ndarray]:
+    path = Path(path)
+    if not path.is_file():
+        raise RunFolderError(f"{path}: missing ({what})")
+    if sha256 is not None and _sha256(path) != sha256:
+        raise RunFolderError(
+            f"{path}: its SHA-256 does not match the one recorded; {what} is corrupt"
+        )
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            return {name: archive[name] for name in archive.files}
+    except Exception as error:  # zipfile, ValueError (object arrays), OSError
+        raise RunFolderError(f"{path}: not a readable .npz of {what}: {error}") from None
+
+
+class EvolutionRun:
+    """One evolution run in its folder (see module docstring). Use create() or resume()."""
+
+    def __init__(
+        self,
+        folder: Path,
+        spec: FrogSpec,
+        settings: RunSettings,
+        checkpoint: _Checkpoint | None,
+        nthread: int = 0,
+        callback: Callable[[ProgressEvent], None] | None = None,
+    ):
+        from .evaluation import BatchEvaluator
+        from .mjcf import build_model
+
+        self.folder = Path(folder)
+        self.spec = spec
+        self.settings = settings
+        self.compiled = build_model(spec, settings.mode)
+        self.evaluator = BatchEvaluator(self.compiled, settings.symmetric, nthread)
+        self.shape = self.evaluator.network_shape(settings.n_hidden)
+        if checkpoint is None:
+            esp = Esp(settings.esp_settings(self.shape.genome_length), seed=settings.seed)
+            checkpoint = _Checkpoint(esp)
+        elif checkpoint.esp.settings.genome_length != self.shape.genome_length:
+            raise RunFolderError(
+                f"{self.folder / CHECKPOINT_FILE}: its genomes have "
+                f"{checkpoint.esp.settings.genome_length} weights but the model in "
+                f"{self.folder / SPEC_FILE} needs {self.shape.genome_length}"
+            )
+        self._checkpoint = checkpoint
+        self.events: queue.Queue[ProgressEvent] = queue.Queue()
+        self.callback = callback
+        self._cancel = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()
+        self._state = "finished" if self.esp.generation >= settings.generations else "ready"
+        self._error: str | None = None
+
+    # -- opening ------------------------------------------------------------
+
+    @classmethod
+    def create(cls, folder, spec: FrogSpec, settings: RunSettings, **options) -> EvolutionRun:
+        """A new run in `folder` (made if needed; one that holds a run is refused)."""
+        folder = Path(folder)
+        if (folder / RUN_FILE).exists():
+            raise RunFolderError(f"{folder / RUN_FILE}: the folder already holds a run; resume it")
+        folder.mkdir(parents=True, exist_ok=True)
+        run = cls(folder, spec, settings, None, **options)
+        save_spec(spec, folder / SPEC_FILE)
+        write_json_atomically(
+            folder / RUN_FILE,
+            {
+                "format": RUN_FORMAT,
+                "version": FORMAT_VERSION,
+                "settings": asdict(settings),
+                "spec_sha256": _sha256(folder / SPEC_FILE),
+            },
+        )
+        _write_atomically(folder / MODEL_FILE, lambda s: s.write(run.compiled.xml), binary=False)
+        run._save_checkpoint()
+        return run
+
+    @classmethod
+    def resume(cls, folder, generations: int | None = None, **options) -> EvolutionRun:
+        """The run saved in `folder`, at its last checkpoint; `generations` may
+        extend (or shorten) its length: ESP does not depend on it."""
+        folder = Path(folder)
+        settings, spec = read_run_folder(folder)
+        checkpoint = _load_checkpoint(folder)
+        if generations is not None and generations != settings.generations:
+            settings = replace(settings, generations=generations)
+        run = cls(folder, spec, settings, checkpoint, **options)
+        if generations is not None:
+            document = read_json(folder / RUN_FILE, "the run's settings")
+            if document["settings"] != asdict(settings):
+                document["settings"] = asdict(settings)
+                write_json_atomically(folder / RUN_FILE, document)
+        return run
+
+    # -- state --------------------------------------------------------------
+
+    @property
+    def esp(self) -> Esp:
+        return self._checkpoint.esp
+
+    @property
+    def history(self) -> list[dict]:
+        """One dict per completed generation (JSON values; None for a non-finite one)."""
+        return self._checkpoint.history
+
+    @property
+    def best_genome(self) -> np.ndarray:
+        return self.esp.best_genome
+
+    @property
+    def best_fitness(self) -> float:
+        return self.esp.best_fitness
+
+    def poll(self) -> RunStatus:
+        with self._lock:
+            return RunStatus(
+                state=self._state,
+                generation=self.esp.generation,
+                generations=self.settings.generations,
+                evaluations=self.esp.evaluations,
+                best_fitness=self.esp.best_fitness,
+                error=self._error,
+            )
+
+    # -- running ------------------------------------------------------------
+
+    def start(self) -> None:
+        """Run the remaining generations in a background thread."""
+        if self._thread is not None and self._thread.is_alive():
+            raise RuntimeError("the run is already running")
+        self._cancel.clear()
+        with self._lock:
+            self._state = "running"
+        self._thread = threading.Thread(
+            target=self._work, name=f"evolution {self.folder}", daemon=True
+        )
+        self._thread.start()
+
+    def cancel(self) -> None:
+        """Ask the run to stop; it stops within one control step (join() waits)."""
+        self._cancel.set()
+
+    def join(self, timeout: float | None = None) -> RunStatus:
+        if self._thread is not None:
+            self._thread.join(timeout)
+        return self.poll()
+
+    def run(self, max_generations: int | None = None) -> RunStatus:
+        """Run in the calling thread (until done, cancelled, or max_generations more)."""
+        self._cancel.clear()
+        with self._lock:
+            self._state = "running"
+        self._work(max_generations)
+        return self.poll()
+
+    def _emit(self, event: ProgressEvent) -> None:
+        self.events.put(event)
+        if self.callback is not None:
+            self.callback(event)
+
+    def _final_event(self, kind: str, message: str = "") -> ProgressEvent:
+        return ProgressEvent(
+            kind=kind,
+            generation=self.esp.generation,
+            generations=self.settings.generations,
+            evaluations=self.esp.evaluations,
+            best_fitness=self.esp.best_fitness,
+            message=message,
+        )
+
+    def _work(self, max_generations: int | None = None) -> None:
+        try:
+            state = self._evolve(max_generations)
+        except Exception as error:  # reported to the UI thread, not raised into nothing
+            with self._lock:
+                self._state, self._error = "failed", f"{type(error).__name__}: {error}"
+            self._emit(self._final_event("failed", self._error))
+            if threading.current_thread() is threading.main_thread():
+                raise
+            return
+        with self._lock:
+            self._state = state
+        self._emit(self._final_event(state))
+
+    def _evolve(self, max_generations: int | None) -> str:
+        esp, total = self.esp, self.settings.generations
+        started, generations_done = time.perf_counter(), 0
+        while esp.generation < total:
+            if max_generations is not None and generations_done >= max_generations:
+                return "ready"
+            generation_started = time.perf_counter()
+            generation = esp.pending or esp.ask()
+            result = self.evaluator.evaluate(
+                generation.genomes, self.settings.n_hidden, should_stop=self._cancel.is_set
+            )
+            if result is None:
+                # Drop the generation: the checkpoint (before its ask) is the
+                # state to resume from, so reload it for a later start().
+                self._checkpoint = _load_checkpoint(self.folder)
+                return "cancelled"
+            report = esp.tell(result.fitness)
+            seconds = time.perf_counter() - generation_started
+            generations_done += 1
+            self.history.append(
+                {
+                    "generation": report.number,
+                    "evaluations": report.evaluations,
+                    "best_fitness": _finite_or_none(report.best_fitness),
+                    "mean_fitness": _finite_or_none(report.mean_fitness),
+                    "best_fitness_so_far": _finite_or_none(report.best_fitness_so_far),
+                    "n_diverged": result.n_diverged,
+                    "burst_mutation": report.burst_mutation,
+                    "seconds": seconds,
+                }
+            )
+            self._save_checkpoint()
+            per_generation = (time.perf_counter() - started) / generations_done
+            self._emit(
+                ProgressEvent(
+                    kind="generation",
+                    generation=esp.generation,
+                    generations=total,
+                    evaluations=esp.evaluations,
+                    best_fitness=esp.best_fitness,
+                    generation_best_fitness=report.best_fitness,
+                    mean_fitness=report.mean_fitness,
+                    n_diverged=result.n_diverged,
+                    burst_mutation=report.burst_mutation,
+                    evaluations_per_s=len(result.fitness) / seconds,
+                    eta_s=per_generation * (total - esp.generation),
+                    message="; ".join(result.messages[:3]),
+                )
+            )
+            if self._cancel.is_set():
+                return "cancelled"
+        return "finished"
+
+    # -- checkpoints ----------------------------------------------------------
+
+    def _save_checkpoint(self) -> None:
+        meta, arrays = self.esp.state_dict()
+        arrays_name = f"checkpoint-{self.esp.generation:06d}.npz"
+        arrays_path = self.folder / arrays_name
+        write_npz_atomically(arrays_path, {f"esp/{k}": v for k, v in arrays.items()})
+        write_json_atomically(
+            self.folder / CHECKPOINT_FILE,
+            {
+                "format": CHECKPOINT_FORMAT,
+                "version": FORMAT_VERSION,
+                "arrays": arrays_name,
+                "arrays_sha256": _sha256(arrays_path),
+                "esp": meta,
+                "history": self.history,
+            },
+        )
+        for old in self.folder.glob("checkpoint-*.npz"):
+            if old.name != arrays_name:
+                old.unlink(missing_ok=True)
+
+
+def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
+    """The settings and model of the run in `folder`; RunFolderError names a bad file."""
+    folder = Path(folder)
+    run_path = folder / RUN_FILE
+    document = read_json(run_path, "the run's settings")
+    if document.get("format") != RUN_FORMAT:
+        raise RunFolderError(
+            f"{run_path}: not a frog_addon run (format {document.get('format')!r})"
+        )
+    if document.get("version") != FORMAT_VERSION:
+        raise RunFolderError(
+            f"{run_path}: run format version {document.get('version')!r} is not {FORMAT_VERSION}"
+        )
+    try:
+        settings = RunSettings.from_json(document["settings"])
+    except (KeyError, TypeError, ValueError) as error:
+        raise RunFolderError(f"{run_path}: bad settings: {error}") from None
+    spec_path = folder / SPEC_FILE
+    if not spec_path.is_file():
+        raise RunFolderError(f"{spec_path}: missing (the run's model)")
+    if _sha256(spec_path) != document.get("spec_sha256"):
+        raise RunFolderError(
+            f"{spec_path}: the model changed since the run started (SHA-256 differs from "
+            f"{run_path}); restore it or start a new run"
+        )
+    try:
+        spec = load_spec(spec_path)
+    except SpecFormatError as error:
+        raise RunFolderError(f"{spec_path}: {error}") from None
+    return settings, spec
+
+
+def _load_checkpoint(folder: Path) -> _Checkpoint:
+    path = folder / CHECKPOINT_FILE
+    document = read_json(path, "the run's checkpoint")
+    if document.get("format") != CHECKPOINT_FORMAT:
+        raise RunFolderError(
+            f"{path}: not a frog_addon checkpoint (format {document.get('format')!r})"
+        )
+    if document.get("version") != FORMAT_VERSION:
+        raise RunFolderError(
+            f"{path}: checkpoint version {document.get('version')!r} is not {FORMAT_VERSION}"
+        )
+    arrays_name = document.get("arrays")
+    if not isinstance(arrays_name, str) or Path(arrays_name).name != arrays_name:
+        raise RunFolderError(f"{path}: 'arrays' must name a file in the run folder")
+    arrays = read_npz(
+        folder / arrays_name, document.get("arrays_sha256"), "the checkpoint's arrays"
+    )
+    esp_arrays = {k.removeprefix("esp/"): v for k, v in arrays.items() if k.startswith("esp/")}
+    try:
+        esp = Esp.from_state_dict(document["esp"], esp_arrays)
+    except (KeyError, TypeError, ValueError) as error:
+        raise RunFolderError(f"{path}: bad ESP state: {error}") from None
+    history = document.get("history")
+    if not isinstance(history, list) or len(history) != esp.generation:
+        raise RunFolderError(f"{path}: its history does not have one entry per generation")
+    return _Checkpoint(esp, history)
+
+
+def history_fitness(history: list[dict], key: str) -> np.ndarray:
+    """A history column as floats (None -> inf), for plots and summaries."""
+    return np.array([_float_or_inf(entry[key]) for entry in history])

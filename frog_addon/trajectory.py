@@ -1,0 +1,269 @@
+"""The best controller replayed: what the frog did, frame by frame.
+
+A Trajectory holds, per control frame, every body's world pose, the joint
+angles, the actuators' controls, lengths and forces, the head position and
+which feet touch the floor. It is what the Blender bake consumes, and it loads
+with numpy and json alone (no MuJoCo), so a machine that only renders can read
+it.
+
+  trajectory = replay(compiled, genome, symmetric=True)     # needs mujoco
+  save_trajectory(trajectory, "runs/x")                      # trajectory.json + .npz
+  trajectory = load_trajectory("runs/x")                     # numpy + json only
+  trajectory.body_position_m[frame, trajectory.body_index("torso")]
+
+Frames: frame 0 is the initial keyframe, frame t (1..episode_steps) the state
+after control step t, at time t * control_step_s. `control[t]` is the control
+applied during step t (frame 0 holds zeros: nothing was applied yet).
+
+Units and conventions: metres, radians, seconds; quaternions are MuJoCo's
+(w, x, y, z), world frame. In muscle mode `control` is the muscle activation z
+in [0, 1], `actuator_length` the muscle (tendon) length in metres and
+`actuator_force` its force in newtons (negative: a pull); in skeleton mode
+`control` is the servo command in [-1, 1], `actuator_length` the joint angle
+(rad) and `actuator_force` the servo torque (N m).
+
+Sharp edges: keep mujoco imports out of this module's top level (replay()
+imports it when called), so that loading stays MuJoCo-free. The replay's
+fitness equals the batch evaluation's for the same genome, bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+TRAJECTORY_FORMAT = "frog_addon.trajectory"
+TRAJECTORY_VERSION = 1
+TRAJECTORY_JSON = "trajectory.json"
+TRAJECTORY_NPZ = "trajectory.npz"
+
+_ARRAYS = (
+    "time_s",
+    "body_position_m",
+    "body_quaternion_wxyz",
+    "joint_angle_rad",
+    "control",
+    "actuator_length",
+    "actuator_force",
+    "head_position_m",
+    "foot_contact",
+    "light_position_m",
+)
+
+
+class TrajectoryFormatError(ValueError):
+    """A trajectory file is missing, corrupt or not ours; the message names it."""
+
+
+@dataclass
+class Trajectory:
+    mode: str
+    control_step_s: float
+    fitness: float
+    """The head's distance to the light summed over the control steps (m)."""
+    body_names: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    actuator_names: tuple[str, ...]
+    foot_names: tuple[str, ...]
+    time_s: np.ndarray  # (F,)
+    body_position_m: np.ndarray  # (F, bodies, 3)
+    body_quaternion_wxyz: np.ndarray  # (F, bodies, 4)
+    joint_angle_rad: np.ndarray  # (F, joints)
+    control: np.ndarray  # (F, actuators)
+    actuator_length: np.ndarray  # (F, actuators)
+    actuator_force: np.ndarray  # (F, actuators)
+    head_position_m: np.ndarray  # (F, 3)
+    foot_contact: np.ndarray  # (F, feet) bool
+    light_position_m: np.ndarray  # (3,)
+
+    @property
+    def n_frames(self) -> int:
+        return len(self.time_s)
+
+    def body_index(self, name: str) -> int:
+        try:
+            return self.body_names.index(name)
+        except ValueError:
+            raise KeyError(
+                f"no body {name!r} in the trajectory; bodies: {self.body_names}"
+            ) from None
+
+
+def replay(compiled, genome: np.ndarray, symmetric: bool = True) -> Trajectory:
+    """Run one network (neuron genomes (H, L)) on one MjData and record it."""
+    import mujoco
+
+    from .controller import ElmanNetworks
+    from .evaluation import ControlIO
+
+    model, layout = compiled.model, compiled.layout
+    io = ControlIO.of(layout, symmetric)
+    genome = np.asarray(genome, dtype=np.float64)
+    shape = io.network_shape(genome.shape[0])
+    network = ElmanNetworks.from_neuron_genomes(shape, genome[None], io.output_kind)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, layout.initial_key)
+    mujoco.mj_forward(model, data)
+
+    frames = layout.episode_steps + 1
+    body_ids = np.asarray(layout.body_ids)
+    foot_ids = np.asarray(layout.foot_geom_ids)
+    joint_adr = np.asarray(layout.joint_qposadr)
+    record = {
+        "body_position_m": np.zeros((frames, len(body_ids), 3)),
+        "body_quaternion_wxyz": np.zeros((frames, len(body_ids), 4)),
+        "joint_angle_rad": np.zeros((frames, len(joint_adr))),
+        "control": np.zeros((frames, model.nu)),
+        "actuator_length": np.zeros((frames, model.nu)),
+        "actuator_force": np.zeros((frames, model.nu)),
+        "head_position_m": np.zeros((frames, 3)),
+        "foot_contact": np.zeros((frames, len(foot_ids)), dtype=bool),
+    }
+    head = layout.head_sensor_adr
+
+    def capture(frame: int) -> None:
+        record["body_position_m"][frame] = data.xpos[body_ids]
+        record["body_quaternion_wxyz"][frame] = data.xquat[body_ids]
+        record["joint_angle_rad"][frame] = data.qpos[joint_adr]
+        record["control"][frame] = data.ctrl if frame else 0.0
+        record["actuator_length"][frame] = data.actuator_length
+        record["actuator_force"][frame] = data.actuator_force
+        record["head_position_m"][frame] = data.sensordata[head : head + 3]
+        touching = set()
+        for geom1, geom2 in data.contact.geom[: data.ncon]:
+            if geom1 == layout.floor_geom_id:
+                touching.add(int(geom2))
+            elif geom2 == layout.floor_geom_id:
+                touching.add(int(geom1))
+        record["foot_contact"][frame] = [int(g) in touching for g in foot_ids]
+
+    capture(0)
+    fitness = 0.0
+    for step in range(1, frames):
+        inputs = io.inputs(data.sensordata[None], data.qpos[None])
+        data.ctrl[:] = io.controls(network.step(inputs))[0]
+        for _ in range(layout.substeps):
+            mujoco.mj_step(model, data)
+        # the batch evaluation reads sensors after position/velocity stages at
+        # the new state; mj_forward gives the same values here
+        mujoco.mj_forward(model, data)
+        if not np.isfinite(data.qpos).all() or data.warning.number.any():
+            fitness = math.inf
+        if math.isfinite(fitness):
+            fitness += float(io.head_distance(data.sensordata[None])[0])
+        capture(step)
+
+    return Trajectory(
+        mode=layout.mode,
+        control_step_s=layout.control_step_s,
+        fitness=fitness,
+        body_names=tuple(layout.body_names),
+        joint_names=tuple(layout.joint_names),
+        actuator_names=tuple(layout.actuator_names),
+        foot_names=tuple(model.geom(int(g)).name for g in foot_ids),
+        time_s=np.arange(frames) * layout.control_step_s,
+        light_position_m=np.asarray(layout.light_position_m, dtype=np.float64).copy(),
+        **record,
+    )
+
+
+def _paths(path) -> tuple[Path, Path]:
+    """(json, npz) for a run folder or for either file's path."""
+    path = Path(path)
+    if path.suffix in (".json", ".npz"):
+        return path.with_suffix(".json"), path.with_suffix(".npz")
+    return path / TRAJECTORY_JSON, path / TRAJECTORY_NPZ
+
+
+def save_trajectory(trajectory: Trajectory, path) -> tuple[Path, Path]:
+    """Write trajectory.json + trajectory.npz into a folder (or next to a given
+    .json/.npz path), each atomically."""
+    from .run import write_json_atomically, write_npz_atomically
+
+    json_path, npz_path = _paths(path)
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {name: getattr(trajectory, name) for name in _ARRAYS}
+    write_npz_atomically(npz_path, arrays)
+    write_json_atomically(
+        json_path,
+        {
+            "format": TRAJECTORY_FORMAT,
+            "version": TRAJECTORY_VERSION,
+            "arrays": npz_path.name,
+            "mode": trajectory.mode,
+            "control_step_s": trajectory.control_step_s,
+            "fitness": trajectory.fitness if math.isfinite(trajectory.fitness) else None,
+            "n_frames": trajectory.n_frames,
+            "body_names": list(trajectory.body_names),
+            "joint_names": list(trajectory.joint_names),
+            "actuator_names": list(trajectory.actuator_names),
+            "foot_names": list(trajectory.foot_names),
+        },
+    )
+    return json_path, npz_path
+
+
+def load_trajectory(path) -> Trajectory:
+    """Read a trajectory saved by save_trajectory (a run folder or the .json/.npz path)."""
+    json_path, npz_path = _paths(path)
+    try:
+        meta = json.loads(json_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise TrajectoryFormatError(f"{json_path}: missing; replay the run first") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise TrajectoryFormatError(f"{json_path}: not a readable trajectory: {error}") from None
+    if not isinstance(meta, dict) or meta.get("format") != TRAJECTORY_FORMAT:
+        raise TrajectoryFormatError(f"{json_path}: not a frog_addon trajectory")
+    if meta.get("version") != TRAJECTORY_VERSION:
+        raise TrajectoryFormatError(
+            f"{json_path}: trajectory version {meta.get('version')!r} is not {TRAJECTORY_VERSION}"
+        )
+    npz_path = json_path.parent / str(meta.get("arrays", npz_path.name))
+    try:
+        with np.load(npz_path, allow_pickle=False) as archive:
+            arrays = {name: archive[name] for name in _ARRAYS}
+    except FileNotFoundError:
+        raise TrajectoryFormatError(f"{npz_path}: missing (the arrays of {json_path})") from None
+    except Exception as error:  # zipfile errors, missing keys, object arrays
+        raise TrajectoryFormatError(
+            f"{npz_path}: not readable trajectory arrays: {error}"
+        ) from None
+    try:
+        trajectory = Trajectory(
+            mode=str(meta["mode"]),
+            control_step_s=float(meta["control_step_s"]),
+            fitness=math.inf if meta["fitness"] is None else float(meta["fitness"]),
+            body_names=tuple(meta["body_names"]),
+            joint_names=tuple(meta["joint_names"]),
+            actuator_names=tuple(meta["actuator_names"]),
+            foot_names=tuple(meta["foot_names"]),
+            **arrays,
+        )
+    except (KeyError, TypeError, ValueError) as error:
+        raise TrajectoryFormatError(f"{json_path}: incomplete trajectory: {error}") from None
+    _check_shapes(trajectory, json_path)
+    return trajectory
+
+
+def _check_shapes(t: Trajectory, source: Path) -> None:
+    n = t.n_frames
+    expected = {
+        "body_position_m": (n, len(t.body_names), 3),
+        "body_quaternion_wxyz": (n, len(t.body_names), 4),
+        "joint_angle_rad": (n, len(t.joint_names)),
+        "control": (n, len(t.actuator_names)),
+        "actuator_length": (n, len(t.actuator_names)),
+        "actuator_force": (n, len(t.actuator_names)),
+        "head_position_m": (n, 3),
+        "foot_contact": (n, len(t.foot_names)),
+        "light_position_m": (3,),
+    }
+    for name, shape in expected.items():
+        if getattr(t, name).shape != shape:
+            raise TrajectoryFormatError(
+                f"{source}: array {name!r} has shape {getattr(t, name).shape}, want {shape}"
+            )

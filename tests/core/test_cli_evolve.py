@@ -1,0 +1,48 @@
+"""`python -m frog_addon evolve` and `replay`."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+from frog_addon.cli import main
+from frog_addon.trajectory import load_trajectory
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+TINY = ["--hidden", "3", "--subpop-size", "4", "--trials", "1", "--seed", "2", "--threads", "2"]
+
+
+def test_evolve_resume_and_replay(tmp_path, capsys):
+    folder = tmp_path / "x"
+    args = ["evolve", "--preset", "paper", "--mode", "skeleton", "--generations", "2"]
+    assert main(args + TINY + ["--out", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "finished: 2/2 generations" in out and "lower is better" in out
+    assert "replayed the best network" in out
+    first = load_trajectory(folder)
+
+    assert main(["evolve", "--resume", str(folder), "--generations", "3"]) == 0
+    assert "finished: 3/3 generations" in capsys.readouterr().out
+
+    assert main(["replay", str(folder)]) == 0
+    assert "trajectory.json" in capsys.readouterr().out
+    assert load_trajectory(folder).fitness <= first.fitness
+
+
+def test_user_errors_are_messages_not_tracebacks(tmp_path, capsys):
+    assert main(["evolve", "--preset", "paper"]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert main(["evolve", "--resume", str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err
+    assert "run.json" in err and "missing" in err
+    assert main(["replay", str(tmp_path / "nothing")]) == 2
+
+
+def test_module_entry_point_lists_the_engine_commands():
+    result = subprocess.run(
+        [sys.executable, "-m", "frog_addon", "--help"],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert "evolve" in result.stdout and "replay" in result.stdout

@@ -1,0 +1,202 @@
+"""Evolution runs: determinism, cancel + resume, checkpoints, events, progress."""
+
+import json
+import math
+import threading
+
+import numpy as np
+import pytest
+
+from frog_addon import presets
+from frog_addon.run import (
+    CHECKPOINT_FILE,
+    RUN_FILE,
+    SPEC_FILE,
+    EvolutionRun,
+    RunFolderError,
+    RunSettings,
+    history_fitness,
+)
+
+SMALL = RunSettings(
+    mode="skeleton",
+    n_hidden=4,
+    generations=6,
+    seed=3,
+    subpop_size=4,
+    trials_per_neuron=2,
+    stagnation_generations=2,
+)
+
+
+def short_frog(steps=30):
+    spec = presets.paper_frog()
+    spec.environment.episode_steps = steps
+    return spec
+
+
+def comparable(history):
+    return [{k: v for k, v in entry.items() if k != "seconds"} for entry in history]
+
+
+def assert_same_run(a, b):
+    assert comparable(a.history) == comparable(b.history)
+    meta_a, arrays_a = a.esp.state_dict()
+    meta_b, arrays_b = b.esp.state_dict()
+    assert meta_a == meta_b
+    for name in arrays_a:
+        np.testing.assert_array_equal(arrays_a[name], arrays_b[name])
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    run = EvolutionRun.create(tmp_path_factory.mktemp("run") / "a", short_frog(), SMALL, nthread=2)
+    status = run.run()
+    assert status.state == "finished" and status.generation == 6
+    return run
+
+
+def test_same_seed_same_run(tmp_path, uninterrupted):
+    again = EvolutionRun.create(tmp_path / "b", short_frog(), SMALL, nthread=1)
+    again.run()
+    assert_same_run(again, uninterrupted)
+    other = EvolutionRun.create(
+        tmp_path / "c", short_frog(), RunSettings(**{**SMALL.__dict__, "seed": 4})
+    )
+    other.run(max_generations=1)
+    assert other.history[0]["best_fitness"] != uninterrupted.history[0]["best_fitness"]
+
+
+def test_cancel_after_a_generation_and_resume_equals_uninterrupted(tmp_path, uninterrupted):
+    folder = tmp_path / "run"
+    seen = []
+
+    def cancel_after_two(event):
+        seen.append(event)
+        if event.kind == "generation" and event.generation == 2:
+            run.cancel()
+
+    run = EvolutionRun.create(folder, short_frog(), SMALL, callback=cancel_after_two)
+    run.start()
+    status = run.join(timeout=120)
+    assert status.state == "cancelled" and status.generation == 2
+    assert seen[-1].kind == "cancelled"
+    resumed = EvolutionRun.resume(folder)
+    assert resumed.poll().generation == 2
+    assert resumed.run().state == "finished"
+    assert_same_run(resumed, uninterrupted)
+
+
+def test_cancel_in_the_middle_of_a_generation_and_resume_equals_uninterrupted(
+    tmp_path, uninterrupted
+):
+    folder = tmp_path / "run"
+    run = EvolutionRun.create(folder, short_frog(), SMALL)
+    started = threading.Event()
+
+    def cancel_in_generation_three(event):
+        if event.kind == "generation" and event.generation == 2:
+            started.set()
+
+    run.callback = cancel_in_generation_three
+    run.start()
+    assert started.wait(120)
+    run.cancel()  # lands somewhere in generation 3 (or right after 2)
+    status = run.join(timeout=120)
+    assert status.state == "cancelled"
+    before = json.loads((folder / CHECKPOINT_FILE).read_text())
+    assert before["esp"]["generation"] == status.generation
+    # a cancelled run object can also go on by itself
+    run.callback = None
+    assert run.run().state == "finished"
+    assert_same_run(run, uninterrupted)
+    assert_same_run(EvolutionRun.resume(folder), uninterrupted)
+
+
+def test_progress_events(tmp_path):
+    run = EvolutionRun.create(tmp_path / "run", short_frog(), SMALL)
+    run.run(max_generations=2)
+    events = [run.events.get_nowait() for _ in range(run.events.qsize())]
+    kinds = [event.kind for event in events]
+    assert kinds == ["generation", "generation", "ready"]
+    first, second = events[:2]
+    assert (first.generation, second.generation, second.generations) == (1, 2, 6)
+    assert second.evaluations == 16
+    assert second.best_fitness <= first.best_fitness
+    assert second.evaluations_per_s > 0 and math.isfinite(second.eta_s) and second.eta_s > 0
+    assert math.isfinite(second.mean_fitness)
+    assert run.poll().state == "ready"
+
+
+def test_run_folder_holds_spec_settings_and_a_checkpoint_per_generation(tmp_path, uninterrupted):
+    folder = uninterrupted.folder
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == [
+        "checkpoint-000006.npz",
+        "checkpoint.json",
+        "model.xml",
+        "run.json",
+        "spec.json",
+    ]
+    settings = json.loads((folder / RUN_FILE).read_text())["settings"]
+    assert RunSettings(**settings) == SMALL
+    best = history_fitness(uninterrupted.history, "best_fitness_so_far")
+    assert np.all(np.diff(best) <= 0)  # lower is better and never gets worse
+    assert best[-1] == uninterrupted.best_fitness
+
+
+def test_a_new_run_refuses_a_folder_that_holds_one(tmp_path):
+    EvolutionRun.create(tmp_path / "run", short_frog(), SMALL)
+    with pytest.raises(RunFolderError, match="already holds a run"):
+        EvolutionRun.create(tmp_path / "run", short_frog(), SMALL)
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda f: (f / CHECKPOINT_FILE).write_text("{ not json"), "not valid JSON"),
+        (
+            lambda f: (f / CHECKPOINT_FILE).write_text('{"format": "other"}'),
+            "not a frog_addon checkpoint",
+        ),
+        (lambda f: (f / "checkpoint-000001.npz").write_bytes(b"PK\x03\x04 broken"), "SHA-256"),
+        (lambda f: (f / "checkpoint-000001.npz").unlink(), "missing"),
+        (
+            lambda f: (f / RUN_FILE).write_text('{"format": "frog_addon.run", "version": 99}'),
+            "version",
+        ),
+        (lambda f: (f / SPEC_FILE).write_text((f / SPEC_FILE).read_text() + " "), "model changed"),
+    ],
+)
+def test_a_corrupt_or_foreign_checkpoint_is_refused_and_left_untouched(tmp_path, damage, message):
+    folder = tmp_path / "run"
+    EvolutionRun.create(folder, short_frog(), SMALL).run(max_generations=1)
+    damage(folder)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    with pytest.raises(RunFolderError, match=message) as error:
+        EvolutionRun.resume(folder)
+    assert str(folder) in str(error.value)
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_resume_can_extend_a_finished_run(tmp_path, uninterrupted):
+    folder = tmp_path / "run"
+    short = RunSettings(**{**SMALL.__dict__, "generations": 4})
+    EvolutionRun.create(folder, short_frog(), short).run()
+    longer = EvolutionRun.resume(folder, generations=6)
+    assert longer.run().state == "finished"
+    assert_same_run(longer, uninterrupted)
+
+
+def test_a_short_evolution_on_the_paper_frog_beats_its_random_initial_population(tmp_path):
+    settings = RunSettings(
+        mode="muscle", n_hidden=20, generations=8, seed=1, subpop_size=5, trials_per_neuron=2
+    )
+    run = EvolutionRun.create(tmp_path / "run", presets.paper_frog(), settings)
+    assert run.compiled.layout.episode_steps == 200
+    run.run()
+    history = run.history
+    initial_best, initial_mean = history[0]["best_fitness"], history[0]["mean_fitness"]
+    final_mean = np.mean([entry["mean_fitness"] for entry in history[-2:]])
+    assert run.best_fitness < initial_best
+    assert final_mean < initial_mean
