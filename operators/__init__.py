@@ -1,0 +1,18 @@
+"""Operators of the add-on: thin wrappers that check the context, call the
+core, report what happened (``self.report``) and return."""
+
+from . import engine
+
+_modules = (engine,)
+
+classes = tuple(cls for module in _modules for cls in module.classes)
+
+
+def register():
+    for module in _modules:
+        module.register()
+
+
+def unregister():
+    for module in reversed(_modules):
+        module.unregister()
