@@ -1,0 +1,67 @@
+# Frog Jump. A newcomer runs two commands: `make demo` and `make test`.
+#
+#   make setup        create/refresh .venv-bpy45 (Blender 4.5, Python 3.11) and
+#                     .venv-bpy53 (Blender 5.3, Python 3.13) from requirements/
+#   make demo         setup, then export the paper frog (both modes) into out/demo/
+#   make test         setup, lint, core tests, Blender tests on both lines,
+#                     extension tests (build, validate, install from the zip)
+#   make extension    build dist/frog_jump-<version>-<platform>.zip and validate them
+#   make blender-site pytest + mujoco-core for running tests/blender in a real
+#                     Blender binary (see README.md)
+#   make clean        remove build outputs (dist/, wheels/, out/demo, caches)
+
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+MAKEFLAGS += --no-print-directory
+
+PY45 := .venv-bpy45/bin/python
+PY53 := .venv-bpy53/bin/python
+PYTEST := -m pytest -p no:cacheprovider
+
+.PHONY: help setup demo test lint test-core test-blender test-extension extension \
+	blender-site clean
+
+help:
+	@sed -n '1,/^$$/p' Makefile | sed 's/^# \{0,1\}//'
+
+# SETUP_DONE=1 lets `make test` run the set-up once for all of its steps.
+setup:
+	@if [ -z "$(SETUP_DONE)" ]; then bash tools/setup_venvs.sh; fi
+
+demo: setup
+	$(PY45) tools/demo.py
+
+test: setup
+	$(MAKE) SETUP_DONE=1 lint test-core test-blender test-extension
+	@echo "make test: all passed"
+
+lint: setup
+	$(PY45) -m ruff check .
+
+test-core: setup
+	$(PY45) $(PYTEST) tests/core
+	$(PY53) $(PYTEST) tests/core
+
+test-blender: setup
+	$(PY45) $(PYTEST) tests/blender
+	$(PY53) $(PYTEST) tests/blender
+
+# Runs in one venv; the install tests start both Blender lines themselves.
+test-extension: setup
+	$(PY45) $(PYTEST) $(wildcard tests/test_*.py)
+
+extension: setup
+	$(PY45) tools/build_extension.py --output-dir dist
+
+blender-site: setup
+	$(PY45) -m pip install --quiet --no-deps --upgrade --target .blender-site/python3.11 \
+		-r requirements/blender-site.txt
+	$(PY53) -m pip install --quiet --no-deps --upgrade --target .blender-site/python3.13 \
+		-r requirements/blender-site.txt
+	@echo "installed into .blender-site/python3.11 and .blender-site/python3.13"
+
+clean:
+	rm -rf dist wheels out/demo .blender-site .pytest_cache .ruff_cache .hypothesis
+	find . -path ./.venv-bpy45 -prune -o -path ./.venv-bpy53 -prune -o \
+		-name __pycache__ -type d -prune -exec rm -rf {} +
