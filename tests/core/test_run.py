@@ -3,6 +3,7 @@
 import json
 import math
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -200,3 +201,21 @@ def test_a_short_evolution_on_the_paper_frog_beats_its_random_initial_population
     final_mean = np.mean([entry["mean_fitness"] for entry in history[-2:]])
     assert run.best_fitness < initial_best
     assert final_mean < initial_mean
+
+
+def test_a_thread_beside_a_running_evolution_stays_responsive(tmp_path):
+    # Long Batch.step calls (100 substeps of 100 simulations, on one thread):
+    # were the GIL held through them, the main thread would stall for each.
+    spec = short_frog(steps=4)
+    spec.environment.substeps = 100
+    settings = RunSettings(mode="skeleton", n_hidden=4, generations=1, subpop_size=10)
+    run = EvolutionRun.create(tmp_path / "run", spec, settings, nthread=1)
+    ticks = []
+    run.start()
+    while run.poll().state == "running":
+        ticks.append(time.perf_counter())
+        time.sleep(0.002)
+    assert run.join().state == "finished"
+    seconds = ticks[-1] - ticks[0]
+    assert seconds > 0.5  # the batch steps were long enough to tell
+    assert np.diff(ticks).max() < 0.1
