@@ -37,6 +37,14 @@ def quat_from_axis_angle(axis, angle_rad: float) -> np.ndarray:
     return np.concatenate([[math.cos(half)], math.sin(half) * axis])
 
 
+def canonical_quat(q) -> tuple[float, float, float, float]:
+    """q and -q are the same rotation: the one with w >= 0, normalised."""
+    q = normalized(q)
+    if q[0] < 0:
+        q = -q
+    return tuple(float(x) for x in q)
+
+
 def quat_to_matrix(q) -> np.ndarray:
     w, x, y, z = normalized(q)
     return np.array(

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import normalized, quat_from_axis_angle, rotate
+from .geometry import canonical_quat, normalized, quat_from_axis_angle, rotate
 from .mirror import mirror_body, mirror_eye, mirror_joint, mirror_muscle
 from .model import (
     AttachmentPoint,
@@ -95,7 +95,7 @@ def _vec(v) -> tuple[float, float, float]:
 
 
 def _quat(q) -> tuple[float, float, float, float]:
-    return tuple(round(float(x), 12) for x in q)
+    return tuple(round(x, 12) for x in canonical_quat(q))
 
 
 def _chain(prefix_start: np.ndarray, parts: list[tuple[str, float, float, float]]):

@@ -96,7 +96,8 @@ def _check_bodies(spec, report):
             report(
                 "body",
                 body.name,
-                f"semi-axes {tuple(body.semi_axes_m)} m; every semi-axis must be > 0"
+                f"semi-axes ({', '.join(f'{a:.4g}' for a in body.semi_axes_m)}) m; every"
+                " semi-axis must be > 0"
                 " (a zero-size or negatively scaled object?)",
             )
         if not _finite(body.position_m):

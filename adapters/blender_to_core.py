@@ -1,0 +1,223 @@
+"""Read the Blender scene into the core's model: the one way in.
+
+    spec, problems = read_spec(scene)      # problems: what only the scene can tell
+    problems += validation.validate(spec)  # the core checks the rest
+
+Every object with a ``frog.role`` contributes its element, named as the
+object is. Positions and axes come from world matrices at the current frame
+(the scene is the reference pose), lengths in metres through the scene's unit
+scale. Nothing here changes the scene.
+"""
+
+import mathutils
+
+from ..frog_addon.geometry import canonical_quat
+from ..frog_addon.model import (
+    AttachmentPoint,
+    Body,
+    Environment,
+    Eye,
+    FrogSpec,
+    HingeJoint,
+    LightSource,
+    VirtualMuscle,
+)
+from ..frog_addon.validation import Problem
+
+AXIS_VECTORS = {
+    "X": mathutils.Vector((1.0, 0.0, 0.0)),
+    "Y": mathutils.Vector((0.0, 1.0, 0.0)),
+    "Z": mathutils.Vector((0.0, 0.0, 1.0)),
+}
+
+
+def metres_per_unit(scene) -> float:
+    return scene.unit_settings.scale_length
+
+
+def frog_objects(scene, role):
+    """The scene's objects of `role`, in model order (then by name)."""
+    found = [obj for obj in scene.objects if obj.frog.role == role]
+    return sorted(found, key=lambda obj: (obj.frog.order, obj.name))
+
+
+def _vec(vector, scale=1.0):
+    return tuple(float(x) * scale for x in vector)
+
+
+def _quat(quaternion):
+    return canonical_quat(tuple(quaternion))
+
+
+def owning_body(obj):
+    """The body a point or eye is fixed in: its own setting, else the
+    nearest body among its parents."""
+    if obj.frog.body is not None:
+        return obj.frog.body
+    parent = obj.parent
+    while parent is not None:
+        if parent.frog.role == "BODY":
+            return parent
+        parent = parent.parent
+    return None
+
+
+def read_body(obj, scale) -> Body:
+    """The ellipsoid fitted to the object's bounding box, in world space."""
+    matrix = obj.matrix_world
+    corners = [mathutils.Vector(corner) for corner in obj.bound_box]
+    centre_local = sum(corners, mathutils.Vector()) / 8.0
+    half_extent = [
+        0.5 * (max(c[i] for c in corners) - min(c[i] for c in corners)) for i in range(3)
+    ]
+    _, rotation, size = matrix.decompose()
+    mirrored = matrix.to_3x3().determinant() < 0
+    semi_axes = [abs(size[i]) * half_extent[i] * scale for i in range(3)]
+    if mirrored:
+        # a negatively scaled object has no valid ellipsoid: let validation name it
+        semi_axes = [-a for a in semi_axes]
+    props = obj.frog
+    return Body(
+        name=obj.name,
+        semi_axes_m=tuple(semi_axes),
+        position_m=_vec(matrix @ centre_local, scale),
+        quaternion=_quat(rotation),
+        mass_kg=props.mass if props.use_mass else None,
+        density_kg_m3=props.density,
+        welded_to=props.welded_to.name if props.welded_to else None,
+    )
+
+
+def joint_axis_world(obj) -> mathutils.Vector:
+    return (obj.matrix_world.to_3x3() @ AXIS_VECTORS[obj.frog.axis]).normalized()
+
+
+def read_joint(obj, scale) -> HingeJoint:
+    props = obj.frog
+    return HingeJoint(
+        name=obj.name,
+        parent=props.parent_body.name if props.parent_body else "",
+        child=props.child_body.name if props.child_body else "",
+        anchor_m=_vec(obj.matrix_world.translation, scale),
+        axis=_vec(joint_axis_world(obj)),
+        range_rad=(float(props.range_min), float(props.range_max)),
+        initial_angle_rad=float(props.initial_angle),
+        stiffness_nm_per_rad=props.stiffness,
+        damping_nms_per_rad=props.damping,
+        servo_max_torque_nm=props.servo_torque or None,
+    )
+
+
+def muscle_point_objects(obj):
+    return [item.point for item in obj.frog.points]
+
+
+def read_muscle(obj, scale, problems) -> VirtualMuscle:
+    props = obj.frog
+    path = []
+    for index, point in enumerate(muscle_point_objects(obj)):
+        if point is None:
+            problems.append(
+                Problem("muscle", obj.name, f"point {index + 1} was deleted; add the muscle again")
+            )
+            continue
+        body = owning_body(point)
+        path.append(
+            AttachmentPoint(body.name if body else "", _vec(point.matrix_world.translation, scale))
+        )
+    return VirtualMuscle(
+        name=obj.name,
+        side=props.side,
+        path=path,
+        elastic_k_per_m=props.elastic_k,
+        viscous_b_s_per_m=props.viscous_b,
+        max_force_n=props.max_force,
+        natural_length_m=props.natural_length * scale or None,
+        max_pull_n=props.max_pull or None,
+        tendon_stiffness_n_per_m=props.tendon_stiffness,
+        tendon_damping_ns_per_m=props.tendon_damping,
+    )
+
+
+def read_eye(obj, scale) -> Eye:
+    body = owning_body(obj)
+    _, rotation, _ = obj.matrix_world.decompose()
+    return Eye(
+        name=obj.name,
+        side=obj.frog.side,
+        body=body.name if body else "",
+        position_m=_vec(obj.matrix_world.translation, scale),
+        quaternion=_quat(rotation),
+    )
+
+
+def read_environment(settings) -> Environment:
+    env = settings.environment
+    return Environment(
+        gravity_m_s2=env.gravity,
+        friction=env.friction,
+        control_step_s=1.0 / env.control_rate,
+        episode_steps=env.episode_steps,
+        substeps=env.substeps,
+        light_distance_m=env.light_distance,
+        place_on_ground=env.place_on_ground,
+    )
+
+
+def read_spec(scene):
+    """The scene's frog as a FrogSpec, and the problems only the scene shows
+    (the core's `validate` finds the rest)."""
+    scale = metres_per_unit(scene)
+    settings = scene.frog_jump
+    problems = []
+    bodies = [read_body(obj, scale) for obj in frog_objects(scene, "BODY")]
+    joints = [read_joint(obj, scale) for obj in frog_objects(scene, "JOINT")]
+    muscles = [read_muscle(obj, scale, problems) for obj in frog_objects(scene, "MUSCLE")]
+    eyes = [read_eye(obj, scale) for obj in frog_objects(scene, "EYE")]
+    lights = frog_objects(scene, "LIGHT")
+    if len(lights) > 1:
+        problems.append(
+            Problem(
+                "light",
+                lights[1].name,
+                f"the scene has {len(lights)} frog lights ({', '.join(o.name for o in lights)});"
+                " keep one",
+            )
+        )
+    light = LightSource(_vec(lights[0].matrix_world.translation, scale)) if lights else None
+    head = settings.head
+    if head is None:
+        eye_bodies = {e.body for e in eyes if e.body}
+        head_name = eye_bodies.pop() if len(eye_bodies) == 1 else ""
+    else:
+        head_name = head.name
+    spec = FrogSpec(
+        name=settings.model_name or scene.name,
+        bodies=bodies,
+        joints=joints,
+        muscles=muscles,
+        light=light,
+        eyes=eyes,
+        head_body=head_name,
+        control_mode=settings.control_mode,
+        symmetric=settings.symmetric,
+        environment=read_environment(settings),
+    )
+    return spec, problems
+
+
+def object_for_problem(scene, problem: Problem):
+    """The object a problem is about, to select it (None if there is none)."""
+    if problem.kind == "light":
+        lights = frog_objects(scene, "LIGHT")
+        return scene.objects.get(problem.element) or (lights[0] if lights else None)
+    if problem.element:
+        return scene.objects.get(problem.element)
+    return None
+
+
+def muscle_length(obj, scale) -> float:
+    """The muscle's current length along its points (m)."""
+    points = [p for p in muscle_point_objects(obj) if p is not None]
+    positions = [p.matrix_world.translation for p in points]
+    return sum((b - a).length for a, b in zip(positions, positions[1:], strict=False)) * scale

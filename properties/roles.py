@@ -1,0 +1,170 @@
+"""What each object is to the frog: ``Object.frog`` (a PropertyGroup).
+
+An object's ``frog.role`` says what it stands for, and the fields of that role
+hold its parameters:
+
+- BODY: a mesh; the ellipsoid fitted to its dimensions (its bounding box,
+  scaled) is the rigid body. Mass, or density when no mass is set; optionally
+  welded (rigidly fixed) to another body.
+- JOINT: an empty at the hinge's anchor; one of its local axes is the hinge
+  axis. Parent and child bodies, range and initial angle (radians inside,
+  degrees in the UI through Blender's angle unit), passive stiffness/damping.
+- MUSCLE: a poly curve through its attachment points, in order (origin, via
+  points, insertion), each point hooked to its point object; K, B, U, natural
+  length, maximum pull, passive tendon, side.
+- POINT: an empty fixed in a body (parented to it): a muscle's attachment or
+  via point.
+- EYE: an empty on the head; its local x looks, y is its left, z its up.
+- LIGHT: the light the frog is drawn to.
+
+Lengths are in the scene's units (Blender scales them by the scene's unit
+scale); the adapter converts them to metres. Limits are soft (UI sliders
+only): a value from a script or a JSON file is kept as it is and validation
+names it, rather than Blender clamping it silently.
+"""
+
+import bpy
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+)
+
+ROLE_ITEMS = (
+    ("NONE", "None", "Not part of the frog"),
+    ("BODY", "Body", "A rigid body: the ellipsoid fitted to this mesh's dimensions"),
+    ("JOINT", "Joint", "A hinge joint between two bodies, at this empty, about one of its axes"),
+    ("MUSCLE", "Muscle", "A virtual muscle along this curve's points"),
+    ("POINT", "Point", "A muscle's attachment or via point, fixed in a body"),
+    ("EYE", "Eye", "A light sensor on the head"),
+    ("LIGHT", "Light", "The light source the frog moves towards"),
+)
+
+SIDE_ITEMS = (
+    ("left", "Left", "On the frog's left (names end in .L)"),
+    ("right", "Right", "On the frog's right (names end in .R)"),
+    ("centre", "Centre", "On the midline"),
+)
+
+AXIS_ITEMS = (
+    ("X", "X", "The empty's local X axis"),
+    ("Y", "Y", "The empty's local Y axis"),
+    ("Z", "Z", "The empty's local Z axis"),
+)
+
+ACTION_ITEMS = (
+    ("AGONIST", "Agonist", "Drives the motion (an extensor, for a jump)"),
+    ("ANTAGONIST", "Antagonist", "Opposes the agonist (a flexor)"),
+)
+
+
+def _is_body(_self, obj):
+    return obj.frog.role == "BODY"
+
+
+def _is_point(_self, obj):
+    return obj.type == "EMPTY"
+
+
+class FrogMusclePoint(bpy.types.PropertyGroup):
+    """One point of a muscle's path, in order."""
+
+    point: PointerProperty(
+        name="Point",
+        type=bpy.types.Object,
+        poll=_is_point,
+        description="The point object (an empty fixed in a body) the muscle passes through",
+    )
+
+
+class FrogObjectProperties(bpy.types.PropertyGroup):
+    role: EnumProperty(name="Role", items=ROLE_ITEMS, default="NONE",
+                       description="What this object is to the frog")
+    order: IntProperty(
+        name="Order", default=0, min=0,
+        description="Position of this element in the model (keeps exports in a stable order)",
+    )
+    # --- body
+    use_mass: BoolProperty(
+        name="Set Mass", default=False,
+        description="Give the mass directly; otherwise it is volume times density",
+    )
+    mass: FloatProperty(name="Mass", default=0.1, soft_min=1e-6, unit="MASS", precision=4,
+                        description="The body's mass (kg)")
+    density: FloatProperty(
+        name="Density", default=1000.0, soft_min=1e-3, precision=1,
+        description="Density (kg/m^3) used when no mass is set; water is 1000",
+    )
+    welded_to: PointerProperty(
+        name="Welded To", type=bpy.types.Object, poll=_is_body,
+        description="Fix this body rigidly to another body instead of joining it by a hinge",
+    )
+    # --- joint
+    parent_body: PointerProperty(name="Parent", type=bpy.types.Object, poll=_is_body,
+                                 description="The body nearer the torso")
+    child_body: PointerProperty(name="Child", type=bpy.types.Object, poll=_is_body,
+                                description="The body the hinge turns")
+    axis: EnumProperty(name="Axis", items=AXIS_ITEMS, default="Z",
+                       description="Which of the empty's local axes is the hinge axis")
+    range_min: FloatProperty(name="Minimum", subtype="ANGLE", default=-1.0,
+                             description="Smallest joint angle, from the modelled pose")
+    range_max: FloatProperty(name="Maximum", subtype="ANGLE", default=1.0,
+                             description="Largest joint angle, from the modelled pose")
+    initial_angle: FloatProperty(name="Initial Angle", subtype="ANGLE", default=0.0,
+                                 description="Joint angle at the start of an episode")
+    stiffness: FloatProperty(
+        name="Stiffness", default=0.0, soft_min=0.0, precision=4,
+        description="Passive stiffness pulling the joint back to the modelled pose (N m/rad)",
+    )
+    damping: FloatProperty(name="Damping", default=0.0, soft_min=0.0, precision=4,
+                           description="Passive damping of the joint's speed (N m s/rad)")
+    servo_torque: FloatProperty(
+        name="Servo Torque", default=0.0, soft_min=0.0, precision=3,
+        description="Torque cap of the skeleton-mode servo (N m); 0 = what the crossing"
+        " muscles can exert",
+    )
+    # --- muscle
+    points: CollectionProperty(type=FrogMusclePoint, name="Points")
+    side: EnumProperty(name="Side", items=SIDE_ITEMS, default="centre",
+                       description="Which side of the frog the element is on")
+    action: EnumProperty(name="Action", items=ACTION_ITEMS, default="AGONIST",
+                         description="Agonist or antagonist, for colouring")
+    elastic_k: FloatProperty(name="K", default=20.0, soft_min=0.0, precision=3,
+                             description="Elastic coefficient K (1/m) of F = Uz(1 - Kx - B dx/dt)")
+    viscous_b: FloatProperty(name="B", default=1.0, soft_min=0.0, precision=3,
+                             description="Viscous coefficient B (s/m) of F = Uz(1 - Kx - B dx/dt)")
+    max_force: FloatProperty(name="U", default=20.0, soft_min=1e-6, precision=2,
+                             description="Maximum contraction force U (N)")
+    natural_length: FloatProperty(
+        name="L", default=0.0, soft_min=0.0, unit="LENGTH", precision=4,
+        description="Natural length L; 0 = the path's length in the initial pose",
+    )
+    max_pull: FloatProperty(name="Maximum Pull", default=0.0, soft_min=0.0, precision=2,
+                            description="Largest pull when stretched (N); 0 = 2 U")
+    tendon_stiffness: FloatProperty(
+        name="Tendon Stiffness", default=0.0, soft_min=0.0, precision=2,
+        description="Passive tendon resisting stretch beyond L (N/m)",
+    )
+    tendon_damping: FloatProperty(name="Tendon Damping", default=0.0, soft_min=0.0, precision=3,
+                                  description="Passive tendon damping (N s/m)")
+    # --- point and eye
+    body: PointerProperty(name="Body", type=bpy.types.Object, poll=_is_body,
+                          description="The body this point or eye is fixed in")
+
+
+classes = (FrogMusclePoint, FrogObjectProperties)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.Object.frog = PointerProperty(type=FrogObjectProperties)
+
+
+def unregister():
+    del bpy.types.Object.frog
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)
