@@ -1,9 +1,9 @@
 """Operators of the add-on: thin wrappers that check the context, call the
 core, report what happened (``self.report``) and return."""
 
-from . import engine
+from . import authoring, engine
 
-_modules = (engine,)
+_modules = (engine, authoring)
 
 classes = tuple(cls for module in _modules for cls in module.classes)
 

@@ -1,8 +1,8 @@
 """Panels of the add-on, in the 3D View's sidebar (N panel), tab "Frog"."""
 
-from . import main
+from . import authoring, main, overlay
 
-_modules = (main,)
+_modules = (main, authoring, overlay)
 
 classes = tuple(cls for module in _modules for cls in module.classes)
 

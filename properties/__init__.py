@@ -1,13 +1,14 @@
 """Blender properties of the add-on (PropertyGroups and where they hang).
 
 Scene-wide settings live on ``Scene.frog_jump`` (see ``settings``). Per-object
-data (bodies, joints, muscles) will join here as PropertyGroups on
-``bpy.types.Object``.
+data (bodies, joints, muscles...) is ``Object.frog`` (see ``roles``); the
+environment nests in the scene settings (see ``environment``).
 """
 
-from . import settings
+from . import environment, roles, settings
 
-_modules = (settings,)
+# Nested groups first: settings holds an environment, and points at objects.
+_modules = (environment, roles, settings)
 
 classes = tuple(cls for module in _modules for cls in module.classes)
 

@@ -1,7 +1,9 @@
 """Scene-wide settings of the add-on, on ``bpy.types.Scene.frog_jump``."""
 
 import bpy
-from bpy.props import EnumProperty, PointerProperty
+from bpy.props import BoolProperty, EnumProperty, PointerProperty, StringProperty
+
+from .environment import FrogEnvironmentSettings
 
 # Identifiers are the core's own `control_mode` strings, so no mapping is needed.
 CONTROL_MODE_ITEMS = (
@@ -19,6 +21,22 @@ class FrogJumpSettings(bpy.types.PropertyGroup):
         items=CONTROL_MODE_ITEMS,
         default="muscle",
     )
+    symmetric: BoolProperty(
+        name="Symmetric",
+        description="One network output drives a left/right pair (the paper); off: each side"
+        " on its own",
+        default=True,
+    )
+    model_name: StringProperty(name="Name", description="The model's name in exports",
+                               default="frog")
+    head: PointerProperty(
+        name="Head",
+        type=bpy.types.Object,
+        poll=lambda _self, obj: obj.frog.role == "BODY",
+        description="The body whose path is the fitness (distance to the light); empty: the"
+        " eyes' body",
+    )
+    environment: PointerProperty(type=FrogEnvironmentSettings, name="Environment")
 
 
 classes = (FrogJumpSettings,)

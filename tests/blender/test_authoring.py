@@ -333,3 +333,41 @@ def test_a_spec_round_trip_keeps_json_identical_when_nothing_changes(addon, tmp_
     assert a.read_text() == b.read_text()
     assert spec_to_json(paper_frog())  # the core's JSON is what the file holds
     assert json.loads(a.read_text())["schema"] == "frog_addon.spec"
+
+
+def test_add_muscle_follows_the_order_points_were_selected_in(addon):
+    scene = empty_file()
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.05, location=(0, 0, 0.1))
+    first = bpy.context.active_object
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.05, location=(0.1, 0, 0.1))
+    second = bpy.context.active_object
+    for body in (first, second):
+        body.frog.role = "BODY"
+    names = []
+    for body, x in ((second, 0.12), (first, 0.0), (second, 0.08)):
+        bpy.context.view_layer.objects.active = body
+        scene.cursor.location = (x, 0, 0.12)
+        bpy.ops.frog.add_point(name=f"pt{x}")
+        names.append(f"pt{x}")
+    for obj in bpy.context.selected_objects:
+        obj.select_set(False)
+    bpy.context.view_layer.update()
+    # select in the order origin, via, insertion: pt0.12, pt0.0, pt0.08
+    for name in names:
+        bpy.data.objects[name].select_set(True)
+        bpy.context.view_layer.objects.active = bpy.data.objects[name]
+        bpy.context.view_layer.update()
+    assert bpy.ops.frog.add_muscle(name="ordered") == {"FINISHED"}
+    path = [item.point.name for item in bpy.data.objects["ordered"].frog.points]
+    assert path == names
+
+
+def test_the_scenes_unit_scale_is_respected(addon):
+    scene = empty_file()
+    scene.unit_settings.scale_length = 0.01  # one Blender unit is a centimetre
+    bpy.ops.frog.create_paper_frog()
+    torso = bpy.data.objects["torso"]
+    assert math.isclose(torso.scale.x, 7.0, rel_tol=1e-6)  # 7 cm semi-axis, in centimetres
+    spec, problems = read()
+    assert problems == []
+    assert close(spec_dict(spec), spec_dict(paper_frog()))
