@@ -18,7 +18,6 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..adapters import blender_to_core, core_to_blender
 from ..frog_addon import mirror as core_mirror
-from ..frog_addon.mjcf import MJCFBuildError, build_model, write_mjcf
 from ..frog_addon.model import (
     Eye,
     SpecFormatError,
@@ -516,6 +515,14 @@ class FROG_OT_export_mjcf(bpy.types.Operator, ExportHelper):
                         f"{first_lines(problems)}")
             return {"CANCELLED"}
         mode = None if self.mode == "SCENE" else self.mode
+        try:
+            # imported here: the add-on registers (and says what to install)
+            # even where mujoco cannot be imported
+            from ..frog_addon.mjcf import MJCFBuildError, build_model, write_mjcf
+        except ImportError as error:
+            self.report({"ERROR"}, f"MuJoCo is not importable here ({error}); install the Frog"
+                        " Jump extension zip built for this platform, which bundles mujoco-core")
+            return {"CANCELLED"}
         try:
             compiled = build_model(spec, mode)
             path = write_mjcf(compiled, self.filepath)

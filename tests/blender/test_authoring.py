@@ -1,6 +1,7 @@
 """Authoring a frog in a real Blender scene: operators, adapters, validation,
 export. Runs in the bpy module (background mode) and in a Blender binary."""
 
+import importlib
 import json
 import math
 
@@ -9,14 +10,12 @@ import mathutils
 import mujoco
 from blender_harness import load_addon
 
-from frog_addon.mjcf import build_model
-from frog_addon.model import spec_to_json
-from frog_addon.presets import paper_frog
-
-
-def core():
-    """The add-on's own copy of the core (imported relatively by the add-on)."""
-    return load_addon().frog_addon
+# The add-on's own copy of the core, as Blender imports it (no other copy is
+# importable inside a Blender binary).
+CORE = f"{load_addon().__name__}.frog_addon"
+build_model = importlib.import_module(f"{CORE}.mjcf").build_model
+spec_to_json = importlib.import_module(f"{CORE}.model").spec_to_json
+paper_frog = importlib.import_module(f"{CORE}.presets").paper_frog
 
 
 def empty_file():
@@ -66,7 +65,7 @@ def refused(call, *fragments):
 
 
 def spec_dict(spec):
-    return json.loads(core().model.spec_to_json(spec))["spec"]
+    return json.loads(spec_to_json(spec))["spec"]
 
 
 def structure(model):
