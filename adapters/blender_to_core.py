@@ -49,6 +49,23 @@ def _quat(quaternion):
     return canonical_quat(tuple(quaternion))
 
 
+REST_MATRIX_KEY = "frog_rest_matrix"
+
+
+def rest_matrix(obj) -> mathutils.Matrix:
+    """The object's world matrix in the modelled (reference) pose, whatever a
+    bake animates: the matrix saved before the first bake, else the current
+    one, through the parents' rest matrices. Built from matrix_basis, which
+    is current as soon as it is set (matrix_world waits for a depsgraph
+    update)."""
+    saved = obj.get(REST_MATRIX_KEY)
+    if saved is not None:
+        return mathutils.Matrix([saved[0:4], saved[4:8], saved[8:12], saved[12:16]])
+    if obj.parent is not None:
+        return rest_matrix(obj.parent) @ obj.matrix_parent_inverse @ obj.matrix_basis
+    return obj.matrix_basis.copy()
+
+
 def owning_body(obj):
     """The body a point or eye is fixed in: its own setting, else the
     nearest body among its parents."""
@@ -64,7 +81,7 @@ def owning_body(obj):
 
 def read_body(obj, scale) -> Body:
     """The ellipsoid fitted to the object's bounding box, in world space."""
-    matrix = obj.matrix_world
+    matrix = rest_matrix(obj)
     corners = [mathutils.Vector(corner) for corner in obj.bound_box]
     centre_local = sum(corners, mathutils.Vector()) / 8.0
     half_extent = [
@@ -88,8 +105,9 @@ def read_body(obj, scale) -> Body:
     )
 
 
-def joint_axis_world(obj) -> mathutils.Vector:
-    return (obj.matrix_world.to_3x3() @ AXIS_VECTORS[obj.frog.axis]).normalized()
+def joint_axis_world(obj, rest=True) -> mathutils.Vector:
+    matrix = rest_matrix(obj) if rest else obj.matrix_world
+    return (matrix.to_3x3() @ AXIS_VECTORS[obj.frog.axis]).normalized()
 
 
 def read_joint(obj, scale) -> HingeJoint:
@@ -98,7 +116,7 @@ def read_joint(obj, scale) -> HingeJoint:
         name=obj.name,
         parent=props.parent_body.name if props.parent_body else "",
         child=props.child_body.name if props.child_body else "",
-        anchor_m=_vec(obj.matrix_world.translation, scale),
+        anchor_m=_vec(rest_matrix(obj).translation, scale),
         axis=_vec(joint_axis_world(obj)),
         range_rad=(float(props.range_min), float(props.range_max)),
         initial_angle_rad=float(props.initial_angle),
@@ -122,9 +140,8 @@ def read_muscle(obj, scale, problems) -> VirtualMuscle:
             )
             continue
         body = owning_body(point)
-        path.append(
-            AttachmentPoint(body.name if body else "", _vec(point.matrix_world.translation, scale))
-        )
+        position = rest_matrix(point).translation
+        path.append(AttachmentPoint(body.name if body else "", _vec(position, scale)))
     return VirtualMuscle(
         name=obj.name,
         side=props.side,
@@ -141,12 +158,13 @@ def read_muscle(obj, scale, problems) -> VirtualMuscle:
 
 def read_eye(obj, scale) -> Eye:
     body = owning_body(obj)
-    _, rotation, _ = obj.matrix_world.decompose()
+    matrix = rest_matrix(obj)
+    _, rotation, _ = matrix.decompose()
     return Eye(
         name=obj.name,
         side=obj.frog.side,
         body=body.name if body else "",
-        position_m=_vec(obj.matrix_world.translation, scale),
+        position_m=_vec(matrix.translation, scale),
         quaternion=_quat(rotation),
     )
 
@@ -184,7 +202,7 @@ def read_spec(scene):
                 " keep one",
             )
         )
-    light = LightSource(_vec(lights[0].matrix_world.translation, scale)) if lights else None
+    light = LightSource(_vec(rest_matrix(lights[0]).translation, scale)) if lights else None
     head = settings.head
     if head is None:
         eye_bodies = {e.body for e in eyes if e.body}
@@ -217,7 +235,7 @@ def object_for_problem(scene, problem: Problem):
 
 
 def muscle_length(obj, scale) -> float:
-    """The muscle's current length along its points (m)."""
+    """The muscle's length along its points at the current frame (m)."""
     points = [p for p in muscle_point_objects(obj) if p is not None]
     positions = [p.matrix_world.translation for p in points]
     return sum((b - a).length for a, b in zip(positions, positions[1:], strict=False)) * scale

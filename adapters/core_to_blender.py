@@ -10,12 +10,15 @@ light a point lamp. `build_frog` checks every name first and creates nothing
 if one is taken, so a failure leaves the file as it was.
 """
 
+import math
+
 import bmesh
 import bpy
 import mathutils
+import numpy as np
 
 from ..frog_addon.model import FrogSpec
-from .blender_to_core import AXIS_VECTORS, metres_per_unit
+from .blender_to_core import AXIS_VECTORS, metres_per_unit, rest_matrix
 
 BODY_COLOUR = (0.45, 0.65, 0.3, 1.0)
 MUSCLE_RADIUS_M = 0.0015
@@ -94,6 +97,7 @@ def axis_rotation(axis_world, local_axis="Z"):
 
 
 def write_joint(obj, joint, scale, objects):
+    obj.parent = None
     obj.rotation_mode = "QUATERNION"
     obj.location = mathutils.Vector(joint.anchor_m) / scale
     obj.rotation_quaternion = axis_rotation(joint.axis, "Z")
@@ -107,6 +111,8 @@ def write_joint(obj, joint, scale, objects):
     props.stiffness = joint.stiffness_nm_per_rad
     props.damping = joint.damping_nms_per_rad
     props.servo_torque = joint.servo_max_torque_nm or 0.0
+    obj.matrix_basis = mathutils.Matrix.LocRotScale(obj.location, obj.rotation_quaternion, None)
+    follow_parent_body(obj)
 
 
 def new_empty(context, name, display, size, collection=None):
@@ -123,14 +129,25 @@ def new_joint(context, joint, scale, objects, collection=None):
     return obj
 
 
-def place(obj, world_matrix, body=None):
-    """Put `obj` at `world_matrix`, fixed in `body` if given (parented, the
-    parent's current transform cancelled so the object stays where it is).
-    The body's matrix_world must be up to date."""
+def follow_parent_body(joint_obj):
+    """Parent a joint's empty to its parent body (keeping where it is), so
+    that it moves with the baked motion."""
+    parent = joint_obj.frog.parent_body
+    if parent is None or joint_obj.parent is parent:
+        return
+    place(joint_obj, rest_matrix(joint_obj), parent, record=False)
+
+
+def place(obj, world_matrix, body=None, record=True):
+    """Put `obj` at `world_matrix` (in the modelled pose), fixed in `body` if
+    given: parented, the parent's modelled pose cancelled, so that it stays
+    there and follows the body's baked motion. The body's matrix must be up
+    to date (view_layer.update() after moving it)."""
     if body is not None:
         obj.parent = body
-        obj.matrix_parent_inverse = body.matrix_world.inverted()
-        obj.frog.body = body
+        obj.matrix_parent_inverse = rest_matrix(body).inverted()
+        if record:
+            obj.frog.body = body
     obj.matrix_basis = world_matrix
 
 
@@ -269,3 +286,243 @@ def build_frog(context, spec: FrogSpec, collection_name=None):
     settings.head = objects.get(spec.head_body)
     context.view_layer.update()
     return objects
+
+
+# --- baking a trajectory ------------------------------------------------------
+
+BAKE_PREFIX = "frog_bake:"
+HEAD_PATH_NAME = "frog_head_path"
+ACTIVATION_KEY = "frog_activation"
+LINEAR = 1  # index of LINEAR in Keyframe.interpolation's items (CONSTANT, LINEAR, BEZIER, ...)
+
+
+class BakeError(Exception):
+    """The trajectory cannot be baked into this scene; the message says why."""
+
+
+def object_fcurves(obj, action_name):
+    """A fresh action for `obj` and the F-curve collection to fill: through
+    the action's slot and channelbag (Blender 4.4+ layered actions; 5.0 has no
+    Action.fcurves)."""
+    animation = obj.animation_data or obj.animation_data_create()
+    old = bpy.data.actions.get(action_name)
+    if old is not None:
+        bpy.data.actions.remove(old)
+    action = bpy.data.actions.new(action_name)
+    animation.action = action
+    if not hasattr(action, "slots"):  # before 4.4: a plain action
+        return action.fcurves
+    slot = action.slots.new(id_type="OBJECT", name=obj.name)
+    animation.action_slot = slot
+    layer = action.layers[0] if action.layers else action.layers.new("Layer")
+    strip = layer.strips[0] if layer.strips else layer.strips.new(type="KEYFRAME")
+    return strip.channelbag(slot, ensure=True).fcurves
+
+
+def fill_fcurve(fcurves, data_path, index, frames, values):
+    curve = fcurves.new(data_path, index=index)
+    points = curve.keyframe_points
+    points.add(len(frames))
+    coordinates = [0.0] * (2 * len(frames))
+    coordinates[0::2] = frames
+    coordinates[1::2] = values
+    points.foreach_set("co", coordinates)
+    points.foreach_set("interpolation", [LINEAR] * len(frames))
+    curve.update()
+    return curve
+
+
+def frame_times(trajectory, scene, fps_mode):
+    """Scene frames and the matching trajectory times (s)."""
+    duration = float(trajectory.time_s[-1])
+    if fps_mode == "SET_60":
+        scene.render.fps, scene.render.fps_base = round(1.0 / trajectory.control_step_s), 1.0
+        times = [float(t) for t in trajectory.time_s]
+    else:
+        fps = scene.render.fps / scene.render.fps_base
+        count = int(math.floor(duration * fps + 1e-9)) + 1
+        times = [i / fps for i in range(count)]
+    frames = [float(scene.frame_start + i) for i in range(len(times))]
+    return frames, times
+
+
+def sample(times_source, values, times):
+    """Linear interpolation of (F, ...) values at `times` (exact at samples)."""
+    values = np.asarray(values, dtype=float)
+    flat = values.reshape(len(times_source), -1)
+    columns = [np.interp(times, times_source, flat[:, c]) for c in range(flat.shape[1])]
+    return np.stack(columns, axis=1).reshape((len(times),) + values.shape[1:])
+
+
+def _body_frame(position_m, quaternion, scale):
+    return mathutils.Matrix.LocRotScale(
+        mathutils.Vector(position_m) / scale, mathutils.Quaternion(quaternion), None
+    )
+
+
+def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
+    """Keyframes for every body of `trajectory` on the scene's objects of the
+    same names (location and rotation quaternion, one key per frame), muscle
+    activations as a keyed property and colour, and the head's path as a
+    curve. Baking again replaces the previous bake. Returns a summary."""
+    scene = context.scene
+    scale = metres_per_unit(scene)
+    bodies = {b.name: b for b in run_spec.bodies}
+    targets = []
+    for index, name in enumerate(trajectory.body_names):
+        obj = scene.objects.get(name)
+        if obj is None or obj.frog.role != "BODY":
+            raise BakeError(f"the run's body {name!r} is not a body object of this scene")
+        if obj.parent is not None:
+            raise BakeError(f"body {name!r} has a parent; clear it (keep transform) to bake")
+        targets.append((index, obj))
+    frames, times = frame_times(trajectory, scene, fps_mode)
+    source_times = np.asarray(trajectory.time_s, dtype=float)
+    positions = sample(source_times, trajectory.body_position_m, times)
+    quaternions = sample(source_times, trajectory.body_quaternion_wxyz, times)
+    for index, obj in targets:
+        rest = rest_matrix(obj)
+        if obj.get("frog_rest_matrix") is None:
+            obj["frog_rest_matrix"] = [x for row in rest for x in row]
+        body = bodies[obj.name]
+        reference = _body_frame(body.position_m, body.quaternion, scale)
+        to_object = reference.inverted() @ rest
+        locations, rotations = [], []
+        previous = None
+        for position, quaternion in zip(positions[:, index], quaternions[:, index], strict=False):
+            q = mathutils.Quaternion(quaternion).normalized()
+            matrix = _body_frame(position, q, scale) @ to_object
+            location, rotation, _ = matrix.decompose()
+            if previous is not None and previous.dot(rotation) < 0:
+                rotation.negate()  # the nearer of q and -q: no spin between keys
+            previous = rotation
+            locations.append(location)
+            rotations.append(rotation)
+        obj.rotation_mode = "QUATERNION"
+        fcurves = object_fcurves(obj, BAKE_PREFIX + obj.name)
+        for axis in range(3):
+            fill_fcurve(fcurves, "location", axis, frames, [v[axis] for v in locations])
+        for axis in range(4):
+            fill_fcurve(fcurves, "rotation_quaternion", axis, frames,
+                        [q[axis] for q in rotations])
+    baked_muscles = 0
+    if trajectory.mode == "muscle":
+        activations = sample(source_times, trajectory.control, times)
+        for index, name in enumerate(trajectory.actuator_names):
+            obj = scene.objects.get(name)
+            if obj is None or obj.frog.role != "MUSCLE":
+                continue
+            obj[ACTIVATION_KEY] = 0.0
+            fcurves = object_fcurves(obj, BAKE_PREFIX + obj.name)
+            values = [float(a) for a in activations[:, index]]
+            fill_fcurve(fcurves, f'["{ACTIVATION_KEY}"]', 0, frames, values)
+            rest_colour, active_colour = (0.55, 0.55, 0.55), muscle_base_colour(obj)
+            for channel in range(3):
+                fill_fcurve(fcurves, "color", channel, frames, [
+                    rest_colour[channel] + (active_colour[channel] - rest_colour[channel]) * a
+                    for a in values])
+            baked_muscles += 1
+    head_path = build_head_path(context, trajectory, scale)
+    scene.frame_end = int(frames[-1])
+    scene.frame_set(scene.frame_current)
+    return {
+        "bodies": len(targets),
+        "muscles": baked_muscles,
+        "frames": len(frames),
+        "head_path": head_path.name,
+    }
+
+
+def muscle_base_colour(obj):
+    return (0.9, 0.2, 0.15) if obj.frog.action == "AGONIST" else (0.2, 0.4, 0.95)
+
+
+def build_head_path(context, trajectory, scale):
+    """The head's path as a poly curve (the paper's Fig. 3), replacing the
+    previous one."""
+    old = bpy.data.objects.get(HEAD_PATH_NAME)
+    if old is not None:
+        curve_data = old.data
+        bpy.data.objects.remove(old)
+        if curve_data is not None and curve_data.users == 0:
+            bpy.data.curves.remove(curve_data)
+    curve = bpy.data.curves.new(HEAD_PATH_NAME, "CURVE")
+    curve.dimensions = "3D"
+    curve.bevel_depth = 0.002 / scale
+    spline = curve.splines.new("POLY")
+    points = trajectory.head_position_m
+    spline.points.add(len(points) - 1)
+    flat = []
+    for position in points:
+        flat += [float(position[0]) / scale, float(position[1]) / scale,
+                 float(position[2]) / scale, 1.0]
+    spline.points.foreach_set("co", flat)
+    obj = bpy.data.objects.new(HEAD_PATH_NAME, curve)
+    obj.color = (1.0, 0.8, 0.1, 1.0)
+    context.scene.collection.objects.link(obj)
+    return obj
+
+
+def clear_bake(context):
+    """Remove every baked action and the head path; bodies go back to their
+    modelled pose."""
+    scene = context.scene
+    removed = 0
+    for obj in scene.objects:
+        action_name = BAKE_PREFIX + obj.name
+        if obj.animation_data is not None and obj.animation_data.action is not None:
+            if obj.animation_data.action.name == action_name:
+                obj.animation_data.action = None
+        action = bpy.data.actions.get(action_name)
+        if action is not None:
+            bpy.data.actions.remove(action)
+            removed += 1
+        saved = obj.get("frog_rest_matrix")
+        if saved is not None:
+            obj.matrix_basis = rest_matrix(obj)
+            del obj["frog_rest_matrix"]
+        if ACTIVATION_KEY in obj:
+            del obj[ACTIVATION_KEY]
+    old = bpy.data.objects.get(HEAD_PATH_NAME)
+    if old is not None:
+        bpy.data.objects.remove(old)
+    return removed
+
+
+CAMERA_NAME = "frog_camera"
+
+
+def frame_trajectory_camera(context, view="SIDE"):
+    """A camera (made once, then reused) that frames the baked head path and
+    the frog around it: orthographic from the side like the paper's Fig. 3,
+    or a perspective three-quarter view."""
+    scene = context.scene
+    path = bpy.data.objects[HEAD_PATH_NAME]
+    points = [mathutils.Vector(p.co[:3]) for p in path.data.splines[0].points]
+    margin = 0.15 / metres_per_unit(scene)  # about a frog's length, in scene units
+    low = mathutils.Vector([min(p[i] for p in points) - margin for i in range(3)])
+    high = mathutils.Vector([max(p[i] for p in points) + margin for i in range(3)])
+    low.z = min(low.z, 0.0)
+    centre = 0.5 * (low + high)
+    size = high - low
+    camera = bpy.data.objects.get(CAMERA_NAME)
+    if camera is None:
+        camera = bpy.data.objects.new(CAMERA_NAME, bpy.data.cameras.new(CAMERA_NAME))
+        scene.collection.objects.link(camera)
+    data = camera.data
+    aspect = scene.render.resolution_x / scene.render.resolution_y
+    camera.rotation_mode = "XYZ"
+    if view == "SIDE":
+        data.type = "ORTHO"
+        data.ortho_scale = max(size.x, size.z * aspect) * 1.05
+        camera.location = (centre.x, centre.y - 10.0 * max(size.x, size.z), centre.z)
+        camera.rotation_euler = (math.radians(90.0), 0.0, 0.0)  # looking along +y
+    else:
+        data.type = "PERSP"
+        data.lens = 35.0
+        distance = 1.6 * max(size.x, size.y, size.z)
+        camera.location = centre + mathutils.Vector((0.6, -1.0, 0.7)).normalized() * distance
+        direction = centre - camera.location
+        camera.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    data.clip_end = 1000.0 * max(size)
+    return camera

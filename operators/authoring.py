@@ -138,6 +138,7 @@ class FROG_OT_add_joint(bpy.types.Operator):
         obj.rotation_quaternion = core_to_blender.axis_rotation((0.0, 1.0, 0.0), "Z")
         props.parent_body, props.child_body = parent, child
         props.range_min, props.range_max = -1.0, 1.0
+        core_to_blender.follow_parent_body(obj)
         self.report({"INFO"}, f"Joint {name}: {parent.name} -> {child.name}")
         return {"FINISHED"}
 

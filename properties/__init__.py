@@ -5,10 +5,10 @@ data (bodies, joints, muscles...) is ``Object.frog`` (see ``roles``); the
 environment nests in the scene settings (see ``environment``).
 """
 
-from . import environment, roles, settings
+from . import environment, evolution, roles, settings
 
 # Nested groups first: settings holds an environment, and points at objects.
-_modules = (environment, roles, settings)
+_modules = (environment, evolution, roles, settings)
 
 classes = tuple(cls for module in _modules for cls in module.classes)
 

@@ -4,6 +4,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, PointerProperty, StringProperty
 
 from .environment import FrogEnvironmentSettings
+from .evolution import FrogEvolutionSettings
 
 # Identifiers are the core's own `control_mode` strings, so no mapping is needed.
 CONTROL_MODE_ITEMS = (
@@ -37,6 +38,7 @@ class FrogJumpSettings(bpy.types.PropertyGroup):
         " eyes' body",
     )
     environment: PointerProperty(type=FrogEnvironmentSettings, name="Environment")
+    evolution: PointerProperty(type=FrogEvolutionSettings, name="Evolution")
 
 
 classes = (FrogJumpSettings,)

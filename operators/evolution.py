@@ -1,0 +1,505 @@
+"""Evolve in the background, watch the best frog so far, bake and render it.
+
+``frog.evolve_start`` reads the scene's frog, starts the core's
+``EvolutionRun`` in its worker thread and hands the session to a
+``bpy.app.timers`` callback that drains the run's events on the main thread
+(worker threads never touch bpy). Every ``preview_every`` generations, and at
+the end, the best network so far is replayed in a helper thread and baked on
+the main thread, so the user can scrub it while evolution goes on.
+
+In background mode (``blender -b``, the bpy module) no timer fires: the same
+operator pumps the same session in a loop until the run ends, printing
+progress. ``frog.evolve_cancel`` stops a run, which stays resumable.
+Unregistering the add-on or loading another file cancels the run and joins
+its thread (an ``atexit`` hook does the same when Blender quits).
+
+Runs are kept next to the .blend (``<name>_frog_runs/``), or in the
+extension's user folder for an unsaved file.
+"""
+
+import atexit
+import concurrent.futures
+import os
+import time
+from datetime import datetime
+from pathlib import Path
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
+
+from ..adapters import blender_to_core, core_to_blender
+from ..frog_addon.validation import validate
+
+TIMER_INTERVAL_S = 0.05
+BACKGROUND_POLL_S = 0.01
+
+
+def runs_root(context) -> Path:
+    """Where this file's runs are kept."""
+    if bpy.data.filepath:
+        blend = Path(bpy.data.filepath)
+        return blend.parent / f"{blend.stem}_frog_runs"
+    package = __package__.rsplit(".", 1)[0]
+    try:
+        return Path(bpy.utils.extension_path_user(package, path="runs", create=True))
+    except ValueError:  # loaded as a plain package, not as an installed extension
+        return Path(bpy.utils.user_resource("SCRIPTS", path=os.path.join("frog_jump", "runs")))
+
+
+class EvolutionSession:
+    """A run and what the UI does with it: drain its events, show progress,
+    replay and bake previews. Everything but the run's own thread and the
+    preview replays happens on the main thread, in `pump()`."""
+
+    def __init__(self, run, scene_name, preview_every, fps_mode):
+        self.run = run
+        self.scene_name = scene_name
+        self.preview_every = preview_every
+        self.fps_mode = fps_mode
+        self.previews = concurrent.futures.ThreadPoolExecutor(1, "frog preview")
+        self.preview = None
+        self.final_preview_wanted = False
+        self.last_pump = None
+        self.longest_stall_s = 0.0
+        self.done = False
+        self.log = []
+
+    def start(self):
+        self.run.start()
+
+    def pump(self, context=None):
+        """Drain events, update the panel, bake finished previews. Returns
+        True while there is more to do."""
+        now = time.perf_counter()
+        if self.last_pump is not None:
+            expected = TIMER_INTERVAL_S if not bpy.app.background else BACKGROUND_POLL_S
+            self.longest_stall_s = max(self.longest_stall_s, now - self.last_pump - expected)
+        self.last_pump = now
+        progress = bpy.context.window_manager.frog_progress
+        finished_event = None
+        while not self.run.events.empty():
+            event = self.run.events.get_nowait()
+            self.show(progress, event)
+            if event.kind == "generation" and self.preview_every and (
+                event.generation % self.preview_every == 0
+            ):
+                self.request_preview()
+            if event.kind in ("finished", "cancelled", "failed"):
+                finished_event = event
+        progress.longest_stall_ms = self.longest_stall_s * 1000.0
+        if finished_event is not None:
+            progress.resumable = finished_event.kind == "cancelled"
+            if finished_event.kind == "finished":
+                self.final_preview_wanted = True
+        if self.preview is not None and self.preview.done():
+            self.bake_preview()
+        if self.final_preview_wanted and self.preview is None:
+            self.final_preview_wanted = False
+            self.request_preview()
+        running = self.run.poll().state == "running"
+        self.done = not running and self.preview is None and not self.final_preview_wanted
+        self.tag_redraw()
+        return not self.done
+
+    def show(self, progress, event):
+        progress.state = event.kind if event.kind != "generation" else "running"
+        progress.generation = event.generation
+        progress.generations = event.generations
+        progress.evaluations = event.evaluations
+        if event.best_fitness < float("inf"):
+            progress.best_fitness = event.best_fitness
+        if event.mean_fitness == event.mean_fitness:  # not NaN
+            progress.mean_fitness = event.mean_fitness
+        if event.evaluations_per_s == event.evaluations_per_s:
+            progress.evaluations_per_s = event.evaluations_per_s
+        if event.eta_s == event.eta_s:
+            progress.eta_s = event.eta_s
+        progress.diverged += event.n_diverged
+        progress.message = event.message
+        line = (f"frog: generation {event.generation}/{event.generations}, best"
+                f" {event.best_fitness:.2f} m (lower is better), {event.kind}")
+        self.log.append(line)
+        if bpy.app.background:
+            print(line, flush=True)
+
+    def request_preview(self):
+        if self.preview is not None or self.run.esp.generation == 0:
+            return
+        # a copy of the genome: the worker thread goes on changing ESP
+        genome = self.run.best_genome.copy()
+        compiled, symmetric = self.run.compiled, self.run.settings.symmetric
+        folder = self.run.folder
+
+        def replay_and_save():
+            from ..frog_addon.trajectory import replay, save_trajectory
+
+            trajectory = replay(compiled, genome, symmetric)
+            save_trajectory(trajectory, folder)
+            return trajectory
+
+        self.preview = self.previews.submit(replay_and_save)
+
+    def bake_preview(self):
+        future, self.preview = self.preview, None
+        scene = bpy.data.scenes.get(self.scene_name)
+        try:
+            trajectory = future.result()
+            if scene is not None:
+                with bpy.context.temp_override(scene=scene):
+                    core_to_blender.bake_trajectory(bpy.context, trajectory, self.run.spec,
+                                                    self.fps_mode)
+        except (core_to_blender.BakeError, OSError) as error:
+            bpy.context.window_manager.frog_progress.message = f"preview not baked: {error}"
+
+    def cancel(self, wait=True):
+        self.run.cancel()
+        if wait:
+            self.run.join()
+        self.previews.shutdown(wait=wait)
+
+    def tag_redraw(self):
+        wm = bpy.context.window_manager
+        for window in wm.windows:
+            for area in window.screen.areas:
+                if area.type == "VIEW_3D":
+                    area.tag_redraw()
+
+
+class Sessions:
+    """The one evolution this Blender runs at a time."""
+
+    def __init__(self):
+        self.active = None
+
+    def running(self):
+        return self.active is not None and not self.active.done
+
+    def stop(self, *_args):
+        if self.active is not None:
+            self.active.cancel(wait=True)
+            self.active = None
+
+
+SESSIONS = Sessions()
+
+
+def timer_pump():
+    session = SESSIONS.active
+    if session is None:
+        return None
+    if session.pump():
+        return TIMER_INTERVAL_S
+    return None
+
+
+def read_valid_spec(operator, context):
+    spec, problems = blender_to_core.read_spec(context.scene)
+    problems += validate(spec)
+    if problems:
+        from .authoring import first_lines, show_problems
+
+        show_problems(context, problems)
+        operator.report({"ERROR"}, f"Fix the model first, {len(problems)} problem(s): "
+                        f"{first_lines(problems)}")
+        return None
+    return spec
+
+
+class FROG_OT_evolve_start(bpy.types.Operator):
+    """Evolve a controller for the scene's frog in the background (ESP on MuJoCo)"""
+
+    bl_idname = "frog.evolve_start"
+    bl_label = "Evolve"
+    bl_options = {"REGISTER"}
+
+    resume: BoolProperty(name="Resume", default=False,
+                         description="Go on with the last run instead of starting a new one")
+    name: StringProperty(name="Run Name", default="",
+                         description="Folder name of the new run; empty: the date and time")
+    wait: BoolProperty(
+        name="Wait", default=True, options={"SKIP_SAVE"},
+        description="In background mode, run to the end before returning; off: return at once"
+        " and let the caller poll (SESSIONS.active.pump())",
+    )
+
+    def execute(self, context):
+        if SESSIONS.running():
+            self.report({"ERROR"}, "An evolution is running already; cancel it first")
+            return {"CANCELLED"}
+        try:
+            from ..frog_addon.run import EvolutionRun, RunFolderError, RunSettings
+        except ImportError as error:
+            self.report({"ERROR"}, f"MuJoCo is not importable here ({error}); install the"
+                        " Frog Jump extension zip built for this platform")
+            return {"CANCELLED"}
+        settings = context.scene.frog_jump
+        evolution = settings.evolution
+        try:
+            if self.resume:
+                folder = bpy.path.abspath(evolution.run_folder)
+                if not evolution.run_folder or not os.path.isdir(folder):
+                    self.report({"ERROR"}, "No run to resume; start one first")
+                    return {"CANCELLED"}
+                run = EvolutionRun.resume(folder, evolution.generations,
+                                          nthread=evolution.threads)
+            else:
+                spec = read_valid_spec(self, context)
+                if spec is None:
+                    return {"CANCELLED"}
+                name = self.name or datetime.now().strftime("run-%Y%m%d-%H%M%S")
+                folder = runs_root(context) / name
+                run_settings = RunSettings(
+                    mode=settings.control_mode,
+                    symmetric=settings.symmetric,
+                    n_hidden=evolution.hidden_units,
+                    generations=evolution.generations,
+                    seed=evolution.seed,
+                    subpop_size=evolution.subpop_size,
+                    trials_per_neuron=evolution.trials_per_neuron,
+                    stagnation_generations=evolution.stagnation,
+                )
+                run = EvolutionRun.create(folder, spec, run_settings, nthread=evolution.threads)
+        except (RunFolderError, ValueError, OSError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        evolution.run_folder = str(run.folder)
+        progress = context.window_manager.frog_progress
+        progress.state, progress.diverged, progress.message = "running", 0, ""
+        progress.longest_stall_ms, progress.resumable = 0.0, False
+        progress.generation, progress.generations = run.esp.generation, run.settings.generations
+        session = EvolutionSession(run, context.scene.name, evolution.preview_every,
+                                   evolution.fps_mode)
+        SESSIONS.active = session
+        session.start()
+        if bpy.app.background and not self.wait:
+            self.report({"INFO"}, f"Evolving; poll the session to progress ({run.folder})")
+            return {"FINISHED"}
+        if bpy.app.background:
+            # no timers fire: pump the same session until the run is over
+            while session.pump():
+                time.sleep(BACKGROUND_POLL_S)
+            SESSIONS.active = None
+            status = run.poll()
+            self.report({"INFO"}, f"Evolution {status.state}: {status.generation} generations,"
+                        f" best {status.best_fitness:.2f} m, run in {run.folder}")
+            return {"FINISHED"}
+        bpy.app.timers.register(timer_pump, first_interval=TIMER_INTERVAL_S)
+        self.report({"INFO"}, f"Evolving in the background; run in {run.folder}")
+        return {"FINISHED"}
+
+
+class FROG_OT_evolve_cancel(bpy.types.Operator):
+    """Stop the running evolution (it can be resumed later)"""
+
+    bl_idname = "frog.evolve_cancel"
+    bl_label = "Cancel Evolution"
+    bl_options = {"REGISTER"}
+
+    def execute(self, context):
+        if not SESSIONS.running():
+            self.report({"ERROR"}, "No evolution is running")
+            return {"CANCELLED"}
+        session = SESSIONS.active
+        session.cancel(wait=True)
+        session.pump()
+        SESSIONS.active = None
+        context.window_manager.frog_progress.state = "cancelled"
+        context.window_manager.frog_progress.resumable = True
+        self.report({"INFO"}, f"Cancelled at generation {session.run.esp.generation}; resume"
+                    " from the panel")
+        return {"FINISHED"}
+
+
+class FROG_OT_bake(bpy.types.Operator):
+    """Bake a run's best frog into keyframes (replacing an earlier bake)"""
+
+    bl_idname = "frog.bake"
+    bl_label = "Bake Best Frog"
+    bl_options = {"REGISTER", "UNDO"}
+
+    run_folder: StringProperty(name="Run Folder", subtype="DIR_PATH", default="",
+                               description="The run to bake; empty: the last run")
+
+    def execute(self, context):
+        folder = bpy.path.abspath(self.run_folder or context.scene.frog_jump.evolution.run_folder)
+        if not folder or not os.path.isdir(folder):
+            self.report({"ERROR"}, "No run to bake; evolve first or pick a run folder")
+            return {"CANCELLED"}
+        try:
+            trajectory, spec = load_run_trajectory(folder)
+            summary = core_to_blender.bake_trajectory(
+                context, trajectory, spec, context.scene.frog_jump.evolution.fps_mode
+            )
+        except (core_to_blender.BakeError, ValueError, OSError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Baked {summary['bodies']} bodies and {summary['muscles']}"
+                    f" muscles over {summary['frames']} frames (fitness {trajectory.fitness:.2f})")
+        return {"FINISHED"}
+
+
+def load_run_trajectory(folder):
+    """The run's replayed best frog and its model; replays it first if the
+    run has no trajectory yet."""
+    from ..frog_addon.model import load_spec
+    from ..frog_addon.trajectory import TRAJECTORY_JSON, load_trajectory
+
+    folder = Path(folder)
+    if not (folder / TRAJECTORY_JSON).exists():
+        from ..frog_addon.run import EvolutionRun
+        from ..frog_addon.trajectory import replay, save_trajectory
+
+        run = EvolutionRun.resume(folder)
+        if run.esp.generation == 0:
+            raise ValueError(f"{folder}: no generation evaluated yet; nothing to bake")
+        save_trajectory(replay(run.compiled, run.best_genome, run.settings.symmetric), folder)
+    return load_trajectory(folder), load_spec(folder / "spec.json")
+
+
+class FROG_OT_clear_bake(bpy.types.Operator):
+    """Remove the baked motion; the bodies go back to their modelled pose"""
+
+    bl_idname = "frog.clear_bake"
+    bl_label = "Clear Bake"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        removed = core_to_blender.clear_bake(context)
+        self.report({"INFO"}, f"Removed {removed} baked actions")
+        return {"FINISHED"}
+
+
+class FROG_OT_render_animation(bpy.types.Operator):
+    """Render the baked jump (Workbench by default) with a camera that frames the whole path"""
+
+    bl_idname = "frog.render_animation"
+    bl_label = "Render Jump"
+    bl_options = {"REGISTER"}
+
+    filepath: StringProperty(name="Output", subtype="FILE_PATH", default="//frog_render/",
+                             description="Folder (PNG frames) or file stem (video)")
+    output: EnumProperty(
+        name="Output",
+        items=(("VIDEO", "Video (MP4)", "One H.264 video"), ("PNG", "PNG Frames", "One per frame")),
+        default="VIDEO",
+    )
+    view: EnumProperty(
+        name="View",
+        items=(("SIDE", "Side", "From the frog's right, like the paper's Fig. 3"),
+               ("THREE_QUARTER", "Three-Quarter", "From the front right, above")),
+        default="SIDE",
+    )
+    engine: EnumProperty(
+        name="Engine",
+        items=(("BLENDER_WORKBENCH", "Workbench", "Fast preview"),
+               ("CYCLES", "Cycles", "Path traced (slow on a CPU)")),
+        default="BLENDER_WORKBENCH",
+    )
+    resolution_x: IntProperty(name="Width", default=960, min=16)
+    resolution_y: IntProperty(name="Height", default=540, min=16)
+    frame_step: IntProperty(name="Frame Step", default=1, min=1,
+                            description="Render every this many frames")
+
+    def execute(self, context):
+        scene = context.scene
+        path = bpy.data.objects.get(core_to_blender.HEAD_PATH_NAME)
+        if path is None:
+            self.report({"ERROR"}, "Nothing baked yet: bake a run first")
+            return {"CANCELLED"}
+        if self.output == "VIDEO" and not bpy.app.build_options.codec_ffmpeg:
+            self.report({"ERROR"}, "This Blender has no FFmpeg; render PNG frames instead")
+            return {"CANCELLED"}
+        try:
+            written = render_animation(context, self)
+        except OSError as error:
+            self.report({"ERROR"}, f"Cannot write the render: {error}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Rendered {written} ({scene.frame_start}-{scene.frame_end})")
+        return {"FINISHED"}
+
+
+def render_animation(context, options):
+    """Render with temporary settings (the scene's own are put back)."""
+    scene = context.scene
+    render = scene.render
+    camera = core_to_blender.frame_trajectory_camera(context, options.view)
+    saved = {
+        "engine": render.engine, "filepath": render.filepath,
+        "resolution_x": render.resolution_x, "resolution_y": render.resolution_y,
+        "resolution_percentage": render.resolution_percentage,
+        "frame_step": scene.frame_step, "camera": scene.camera,
+        "file_format": render.image_settings.file_format,
+        # Blender 5 picks image or video output first (media_type), then the format
+        "media_type": getattr(render.image_settings, "media_type", None),
+    }
+    render.engine = options.engine
+    if options.engine == "BLENDER_WORKBENCH":
+        scene.display.shading.color_type = "OBJECT"
+        scene.display.shading.light = "STUDIO"
+    render.resolution_x, render.resolution_y = options.resolution_x, options.resolution_y
+    render.resolution_percentage = 100
+    scene.frame_step = options.frame_step
+    scene.camera = camera
+    target = bpy.path.abspath(options.filepath)
+    if options.output == "VIDEO":
+        Path(target).parent.mkdir(parents=True, exist_ok=True)
+        set_output_format(render.image_settings, "VIDEO", "FFMPEG")
+        render.ffmpeg.format = "MPEG4"
+        render.ffmpeg.codec = "H264"
+        render.filepath = target
+    else:
+        Path(target).mkdir(parents=True, exist_ok=True)
+        set_output_format(render.image_settings, "IMAGE", "PNG")
+        render.filepath = os.path.join(target, "frame_")
+    try:
+        bpy.ops.render.render(animation=True, scene=scene.name)
+        if options.output == "VIDEO":
+            written = render.frame_path(frame=scene.frame_start)
+        else:
+            written = target
+    finally:
+        for key in ("engine", "filepath", "resolution_x", "resolution_y",
+                    "resolution_percentage"):
+            setattr(render, key, saved[key])
+        set_output_format(render.image_settings, saved["media_type"], saved["file_format"])
+        scene.frame_step = saved["frame_step"]
+        scene.camera = saved["camera"]
+    return written
+
+
+def set_output_format(image_settings, media_type, file_format):
+    if media_type is not None and hasattr(image_settings, "media_type"):
+        image_settings.media_type = media_type
+    image_settings.file_format = file_format
+
+
+classes = (
+    FROG_OT_evolve_start,
+    FROG_OT_evolve_cancel,
+    FROG_OT_bake,
+    FROG_OT_clear_bake,
+    FROG_OT_render_animation,
+)
+
+
+@bpy.app.handlers.persistent
+def stop_before_loading(*_args):
+    SESSIONS.stop()
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.app.handlers.load_pre.append(stop_before_loading)
+    atexit.register(SESSIONS.stop)
+
+
+def unregister():
+    SESSIONS.stop()
+    atexit.unregister(SESSIONS.stop)
+    if stop_before_loading in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(stop_before_loading)
+    if bpy.app.timers.is_registered(timer_pump):
+        bpy.app.timers.unregister(timer_pump)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

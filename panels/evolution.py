@@ -1,0 +1,52 @@
+"""The Frog tab's evolution panel: settings, progress, cancel, bake, render."""
+
+import bpy
+
+from .authoring import FrogPanel
+
+
+class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
+    bl_label = "Evolution"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.frog_jump
+        evolution = settings.evolution
+        progress = context.window_manager.frog_progress
+        layout.prop(settings, "control_mode")
+        column = layout.column(align=True)
+        for name in ("generations", "subpop_size", "trials_per_neuron", "hidden_units",
+                     "stagnation", "seed", "threads", "preview_every", "fps_mode"):
+            column.prop(evolution, name)
+        running = progress.state == "running"
+        if running:
+            layout.progress(
+                factor=progress.generation / max(1, progress.generations),
+                text=f"Generation {progress.generation} of {progress.generations}",
+            )
+            layout.operator("frog.evolve_cancel", icon="CANCEL")
+        else:
+            row = layout.row(align=True)
+            row.operator("frog.evolve_start", icon="PLAY").resume = False
+            if progress.resumable or evolution.run_folder:
+                row.operator("frog.evolve_start", text="Resume", icon="FORWARD").resume = True
+        if progress.state:
+            box = layout.box()
+            box.label(text=f"{progress.state}: best {progress.best_fitness:.2f} m,"
+                      f" mean {progress.mean_fitness:.2f} m (lower is better)")
+            box.label(text=f"{progress.evaluations} evaluations, "
+                      f"{progress.evaluations_per_s:.1f}/s, ETA {progress.eta_s:.0f} s")
+            box.label(text=f"longest UI stall {progress.longest_stall_ms:.0f} ms,"
+                      f" {progress.diverged} diverged")
+            if progress.message:
+                box.label(text=progress.message)
+        layout.prop(evolution, "run_folder")
+        row = layout.row(align=True)
+        row.operator("frog.bake", icon="KEYFRAME_HLT")
+        row.operator("frog.clear_bake", icon="X")
+        layout.operator("frog.render_animation", icon="RENDER_ANIMATION")
+
+
+classes = (FROG_PT_evolution,)
+
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,0 +1,84 @@
+"""Evolution settings (``Scene.frog_jump.evolution``, saved in the .blend) and
+the live progress of a run (``WindowManager.frog_progress``: not saved, it
+belongs to this session of Blender)."""
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+
+
+class FrogEvolutionSettings(bpy.types.PropertyGroup):
+    """ESP's settings; the defaults are the paper's Table 2."""
+
+    generations: IntProperty(name="Generations", default=100, min=1,
+                             description="Generations to evolve (the paper: 100)")
+    subpop_size: IntProperty(name="Neurons per Subpopulation", default=10, min=2,
+                             description="Neurons in each hidden unit's subpopulation (paper: 10)")
+    trials_per_neuron: IntProperty(
+        name="Trials per Neuron", default=10, min=1,
+        description="Networks each neuron takes part in on average per generation (paper: 10)",
+    )
+    hidden_units: IntProperty(name="Hidden Units", default=20, min=1,
+                              description="Hidden (recurrent) units of the network (paper: 20)")
+    stagnation: IntProperty(
+        name="Burst After", default=5, min=1,
+        description="Generations without improvement before a burst mutation (paper: 5)",
+    )
+    seed: IntProperty(name="Seed", default=1, min=0,
+                      description="Random seed: the same seed gives the same run")
+    threads: IntProperty(name="Threads", default=0, min=0,
+                         description="Simulation threads; 0 = all cores (never changes results)")
+    preview_every: IntProperty(
+        name="Preview Every", default=10, min=0,
+        description="Replay and bake the best frog so far every this many generations"
+        " (0: only at the end)",
+    )
+    run_folder: StringProperty(
+        name="Run Folder", subtype="DIR_PATH", default="",
+        description="Folder of the last run (next to the .blend, or in the extension's user"
+        " folder for an unsaved file)",
+    )
+    fps_mode: EnumProperty(
+        name="Frame Rate",
+        items=(
+            ("SET_60", "Set Scene to 60 fps", "One key per control step (1/60 s)"),
+            ("RESAMPLE", "Keep Scene's fps", "Resample the motion to the scene's frame rate"),
+        ),
+        default="SET_60",
+        description="How baked frames map to the scene's frames",
+    )
+
+
+class FrogProgress(bpy.types.PropertyGroup):
+    """What the panel shows of the run in progress."""
+
+    state: StringProperty(name="State", default="")
+    generation: IntProperty(name="Generation", default=0)
+    generations: IntProperty(name="Generations", default=0)
+    evaluations: IntProperty(name="Evaluations", default=0)
+    best_fitness: FloatProperty(name="Best Fitness", default=0.0,
+                                description="Summed head-to-light distance (m); lower is better")
+    mean_fitness: FloatProperty(name="Mean Fitness", default=0.0)
+    evaluations_per_s: FloatProperty(name="Evaluations/s", default=0.0)
+    eta_s: FloatProperty(name="ETA", default=0.0, subtype="TIME_ABSOLUTE", unit="TIME_ABSOLUTE")
+    diverged: IntProperty(name="Diverged", default=0)
+    longest_stall_ms: FloatProperty(
+        name="Longest UI Stall", default=0.0,
+        description="The longest delay of the add-on's own timer while the run went on (ms)",
+    )
+    message: StringProperty(name="Message", default="")
+    resumable: BoolProperty(name="Resumable", default=False)
+
+
+classes = (FrogEvolutionSettings, FrogProgress)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.WindowManager.frog_progress = bpy.props.PointerProperty(type=FrogProgress)
+
+
+def unregister():
+    del bpy.types.WindowManager.frog_progress
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,164 @@
+"""Evolving, baking and rendering in a real Blender scene, on a tiny budget."""
+
+import importlib
+import json
+
+import bpy
+import mathutils
+from blender_harness import load_addon
+
+TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.trajectory")
+
+
+def evolution_module():
+    return load_addon().operators.evolution
+
+
+def tiny_frog(tmp_path, generations=3):
+    """The paper frog with a budget of seconds: short episodes, few networks."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.frog.create_paper_frog()
+    scene = bpy.context.scene
+    scene.frog_jump.environment.episode_steps = 30
+    evolution = scene.frog_jump.evolution
+    evolution.generations = generations
+    evolution.subpop_size = 4
+    evolution.trials_per_neuron = 2
+    evolution.hidden_units = 3
+    evolution.preview_every = 0
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
+    return scene
+
+
+def world_matrix_at(obj, frame):
+    bpy.context.scene.frame_set(frame)
+    return obj.matrix_world.copy()
+
+
+def baked_fcurves(obj):
+    animation = obj.animation_data
+    action = animation.action
+    for layer in action.layers:
+        for strip in layer.strips:
+            bag = strip.channelbag(animation.action_slot)
+            if bag is not None:
+                return list(bag.fcurves)
+    return []
+
+
+def test_evolve_in_background_mode_then_the_keys_equal_the_trajectory(addon, tmp_path):
+    scene = tiny_frog(tmp_path)
+    assert bpy.ops.frog.evolve_start(name="tiny") == {"FINISHED"}
+    folder = tmp_path / "frog_frog_runs" / "tiny"
+    assert (folder / "checkpoint.json").exists() and (folder / "trajectory.npz").exists()
+    trajectory = TRAJECTORY.load_trajectory(folder)
+    assert trajectory.n_frames == 31
+    run = json.loads((folder / "checkpoint.json").read_text())
+    assert len(run["history"]) == 3
+    # one key per control frame at 60 fps
+    assert scene.render.fps == 60 and scene.frame_end == scene.frame_start + 30
+    for name in ("torso", "shank.L", "foot.R"):
+        obj = scene.objects[name]
+        index = trajectory.body_index(name)
+        curves = baked_fcurves(obj)
+        assert len(curves) == 7 and all(len(c.keyframe_points) == 31 for c in curves)
+        for frame in (0, 7, 19, 30):
+            matrix = world_matrix_at(obj, scene.frame_start + frame)
+            expected_position = mathutils.Vector(trajectory.body_position_m[frame, index])
+            expected_rotation = mathutils.Quaternion(trajectory.body_quaternion_wxyz[frame, index])
+            assert (matrix.translation - expected_position).length < 1e-5
+            # q and -q are the same rotation
+            assert abs(matrix.to_quaternion().dot(expected_rotation.normalized())) > 1 - 1e-6
+    # muscle activations are keyed too, as a property and a colour
+    muscle = scene.objects["hip_extensor.L"]
+    column = trajectory.actuator_names.index("hip_extensor.L")
+    scene.frame_set(scene.frame_start + 12)
+    assert abs(muscle["frog_activation"] - trajectory.control[12, column]) < 1e-6
+    assert bpy.data.objects.get("frog_head_path") is not None
+    # the head path is the trajectory's head, point for point
+    points = bpy.data.objects["frog_head_path"].data.splines[0].points
+    assert len(points) == 31
+    assert (mathutils.Vector(points[30].co[:3])
+            - mathutils.Vector(trajectory.head_position_m[30])).length < 1e-6
+
+
+def test_a_second_start_is_refused_and_cancel_leaves_a_resumable_run(addon, tmp_path):
+    scene = tiny_frog(tmp_path, generations=40)
+    sessions = evolution_module().SESSIONS
+    assert bpy.ops.frog.evolve_start(name="long", wait=False) == {"FINISHED"}
+    try:
+        session = sessions.active
+        while session.run.esp.generation < 1:
+            session.pump()
+        try:
+            bpy.ops.frog.evolve_start(name="second", wait=False)
+        except RuntimeError as error:
+            assert "running already" in str(error)
+        else:
+            raise AssertionError("a second start was not refused")
+        assert bpy.ops.frog.evolve_cancel() == {"FINISHED"}
+    finally:
+        sessions.stop()
+    progress = bpy.context.window_manager.frog_progress
+    assert progress.state == "cancelled" and progress.resumable
+    folder = tmp_path / "frog_frog_runs" / "long"
+    stopped_at = len(json.loads((folder / "checkpoint.json").read_text())["history"])
+    assert 1 <= stopped_at < 40
+    # the scene is consistent: bodies at their modelled pose, the model still valid
+    spec, problems = load_addon().adapters.blender_to_core.read_spec(scene)
+    assert problems == []
+    # resume to a shorter total, which ends it
+    scene.frog_jump.evolution.generations = stopped_at + 1
+    assert bpy.ops.frog.evolve_start(resume=True) == {"FINISHED"}
+    history = json.loads((folder / "checkpoint.json").read_text())["history"]
+    assert len(history) == stopped_at + 1
+    assert (folder / "trajectory.npz").exists()
+
+
+def test_rebake_is_idempotent_and_the_saved_file_keeps_the_animation(addon, tmp_path):
+    scene = tiny_frog(tmp_path, generations=2)
+    assert bpy.ops.frog.evolve_start(name="bake") == {"FINISHED"}
+
+    def snapshot():
+        torso = scene.objects["torso"]
+        keys = [tuple(k.co) for c in baked_fcurves(torso) for k in c.keyframe_points]
+        return len(bpy.data.actions), len(bpy.data.curves), keys, world_matrix_at(torso, 20)
+
+    first = snapshot()
+    assert bpy.ops.frog.bake() == {"FINISHED"}
+    assert bpy.ops.frog.bake() == {"FINISHED"}
+    assert snapshot() == first
+    path = tmp_path / "baked.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    scene = bpy.context.scene
+    reopened = snapshot()
+    assert reopened[0] == first[0] and reopened[2] == first[2]
+    assert (reopened[3].translation - first[3].translation).length < 1e-6
+    # clearing the bake puts the bodies back where they were modelled
+    rest = load_addon().adapters.blender_to_core.rest_matrix(scene.objects["torso"])
+    assert bpy.ops.frog.clear_bake() == {"FINISHED"}
+    assert scene.objects["torso"].animation_data.action is None
+    after = world_matrix_at(scene.objects["torso"], 20)
+    assert (after.translation - rest.translation).length < 1e-6
+
+
+def test_render_writes_the_frames_and_the_video_it_promises(addon, tmp_path):
+    scene = tiny_frog(tmp_path, generations=1)
+    assert bpy.ops.frog.evolve_start(name="render") == {"FINISHED"}
+    frames = tmp_path / "frames"
+    assert bpy.ops.frog.render_animation(
+        filepath=str(frames), output="PNG", resolution_x=64, resolution_y=36, frame_step=10
+    ) == {"FINISHED"}
+    written = sorted(p.name for p in frames.iterdir())
+    assert written == [f"frame_{f:04d}.png" for f in range(scene.frame_start, scene.frame_end + 1,
+                                                             10)]
+    video = tmp_path / "video" / "jump"
+    assert bpy.ops.frog.render_animation(
+        filepath=str(video), output="VIDEO", resolution_x=64, resolution_y=36, frame_step=5
+    ) == {"FINISHED"}
+    videos = list((tmp_path / "video").glob("jump*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+    # the scene's own render settings are back
+    assert scene.render.resolution_x != 64 and scene.render.image_settings.file_format == "PNG"
