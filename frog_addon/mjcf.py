@@ -61,6 +61,12 @@ SERVO_DAMPING_RATIO = 1.0
 JOINT_ARMATURE_KG_M2 = 2e-6
 # Servo torque for a joint no muscle crosses, when unset (N m).
 UNCROSSED_SERVO_TORQUE_NM = 0.05
+# Contact softness (MuJoCo solref: time constant s, damping ratio) of every
+# floor contact. MuJoCo's default 0.02 s let a 5 g foot pushed by a servo or a
+# muscle sink 4-8 cm into the floor and spring back out (docs/model.md,
+# "Contacts"); 0.005 s is 16 times stiffer and still 3 physics steps long
+# (MuJoCo needs at least 2).
+CONTACT_SOLREF = (0.005, 1.0)
 FLOOR_NAME = "floor"
 
 
@@ -202,6 +208,9 @@ def initial_data(compiled: CompiledFrog) -> mujoco.MjData:
 class _Measured:
     natural_lengths_m: dict[str, float]
     servo_torques_nm: dict[str, float]
+    """Per joint, the larger of the two directions' caps (what kp is scaled to)."""
+    servo_torque_ranges_nm: dict[str, tuple[float, float]]
+    """Per joint, (most negative, most positive) servo torque: the actuator's forcerange."""
     servo_kp: dict[str, float]
     servo_kv: dict[str, float]
     key_qpos: np.ndarray
@@ -274,6 +283,7 @@ class _Writer:
         ET.SubElement(
             world, "geom", name=FLOOR_NAME, type="plane", size="0 0 0.05", material="floor",
             contype="0", conaffinity="1", condim="3", friction=_fmt((env.friction, 0.005, 0.0001)),
+            solref=_fmt(CONTACT_SOLREF),
         )
         light = spec.light.position_m
         ET.SubElement(
@@ -331,6 +341,7 @@ class _Writer:
             "conaffinity": "0",
             "condim": "3",
             "friction": _fmt((self.spec.environment.friction, 0.005, 0.0001)),
+            "solref": _fmt(CONTACT_SOLREF),
             "rgba": "0.45 0.65 0.3 1",
         }
         if body.mass_kg is not None:
@@ -424,13 +435,13 @@ class _Writer:
         for joint in self.spec.joints:
             low, high = joint.range_rad
             kp, kv = measured.servo_kp[joint.name], measured.servo_kv[joint.name]
-            torque = measured.servo_torques_nm[joint.name]
+            lowest, highest = measured.servo_torque_ranges_nm[joint.name]
             # force = kp * (target - q) - kv * qdot, target = mid + ctrl * half-range
             ET.SubElement(
                 actuator, "general", name=joint.name, joint=joint.name,
                 gaintype="fixed", gainprm=_fmt(kp * 0.5 * (high - low)),
                 biastype="affine", biasprm=_fmt((kp * 0.5 * (low + high), -kp, -kv)),
-                ctrlrange="-1 1", forcerange=_fmt((-torque, torque)),
+                ctrlrange="-1 1", forcerange=_fmt((lowest, highest)),
             )
 
     def _write_sensors(self, root):
@@ -468,19 +479,33 @@ def _measure(spec: FrogSpec, probe: mujoco.MjModel) -> _Measured:
     mass_matrix = np.zeros((probe.nv, probe.nv))
     mujoco.mj_fullM(probe, data, mass_matrix)
     timestep = probe.opt.timestep
-    torques, kps, kvs = {}, {}, {}
+    torques, ranges, kps, kvs = {}, {}, {}, {}
     for joint in spec.joints:
         dof = probe.joint(joint.name).dofadr[0]
-        torque = joint.servo_max_torque_nm
-        if torque is None:
-            torque = _muscle_torque_about(spec, probe, data, dof)
+        if joint.servo_max_torque_nm is not None:
+            torque = joint.servo_max_torque_nm
+            ranges[joint.name] = (-torque, torque)
+        else:
+            positive, negative = _muscle_torques_about(spec, probe, data, dof)
+            torque = max(positive, negative, 0.0) or UNCROSSED_SERVO_TORQUE_NM
+            # (a muscle's arm about a joint it does not cross is rounding noise)
+            if min(positive, negative) > 1e-6 * torque:
+                # each direction as strong as the muscles that pull that way
+                # (a frog's flexors are a quarter of its extensors): a servo
+                # must not flex with the extensors' strength
+                ranges[joint.name] = (-negative, positive)
+            else:
+                # pulled one way only (tmt, shoulder, elbow) or not at all
+                # (wrist): the stronger cap both ways, else the servo could
+                # not move the joint back at all
+                ranges[joint.name] = (-torque, torque)
         inertia = mass_matrix[dof, dof]
         kp = torque / SERVO_FULL_TORQUE_ERROR_RAD
         kp = min(kp, inertia * (SERVO_STABILITY_LIMIT / timestep) ** 2)
         torques[joint.name] = torque
         kps[joint.name] = kp
         kvs[joint.name] = 2.0 * SERVO_DAMPING_RATIO * math.sqrt(kp * inertia)
-    return _Measured(natural, torques, kps, kvs, qpos)
+    return _Measured(natural, torques, ranges, kps, kvs, qpos)
 
 
 def tendon_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
@@ -494,9 +519,10 @@ def tendon_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     return dense
 
 
-def _muscle_torque_about(spec, probe, data, dof) -> float:
-    """The larger of the flexing and extending torques all the muscles that
-    cross a hinge can exert at full activation in the initial pose."""
+def _muscle_torques_about(spec, probe, data, dof) -> tuple[float, float]:
+    """(positive, negative): the torques, both >= 0, that all the muscles
+    crossing a hinge can exert at full activation in the initial pose, towards
+    increasing and towards decreasing angle."""
     positive = negative = 0.0
     jacobian = tendon_jacobian(probe, data)
     for muscle in spec.muscles:
@@ -507,8 +533,7 @@ def _muscle_torque_about(spec, probe, data, dof) -> float:
             positive += torque
         elif arm > 0:
             negative += torque
-    strongest = max(positive, negative)
-    return strongest if strongest > 0 else UNCROSSED_SERVO_TORQUE_NM
+    return positive, negative
 
 
 def _lowest_point_z(model: mujoco.MjModel, data: mujoco.MjData) -> float:
