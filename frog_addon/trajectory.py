@@ -1,10 +1,10 @@
 """The best controller replayed: what the frog did, frame by frame.
 
 A Trajectory holds, per control frame, every body's world pose, the joint
-angles, the actuators' controls, lengths and forces, the head position and
-which feet touch the floor. It is what the Blender bake consumes, and it loads
-with numpy and json alone (no MuJoCo), so a machine that only renders can read
-it.
+angles, the actuators' controls, lengths and forces, the head position,
+which feet touch the floor and whether any part of the frog does. It is what
+the Blender bake consumes, and it loads with numpy and json alone (no
+MuJoCo), so a machine that only renders can read it.
 
   trajectory = replay(compiled, genome, symmetric=True)     # needs mujoco
   save_trajectory(trajectory, "runs/x")                      # trajectory.json + .npz
@@ -22,6 +22,10 @@ in [0, 1], `actuator_length` the muscle (tendon) length in metres and
 `control` is the servo command in [-1, 1], `actuator_length` the joint angle
 (rad) and `actuator_force` the servo torque (N m).
 
+`floor_contact[t]` (version 2) is True when any frog geom touches the floor
+at frame t: what metrics.py counts airborne phases from. Version 1 files
+(without it) still load, with `floor_contact = None`.
+
 Sharp edges: keep mujoco imports out of this module's top level (replay()
 imports it when called), so that loading stays MuJoCo-free. The replay's
 fitness equals the batch evaluation's for the same genome, bit for bit.
@@ -37,7 +41,9 @@ from pathlib import Path
 import numpy as np
 
 TRAJECTORY_FORMAT = "frog_addon.trajectory"
-TRAJECTORY_VERSION = 1
+TRAJECTORY_VERSION = 2
+# Versions load_trajectory reads; version 1 lacks floor_contact.
+READABLE_VERSIONS = (1, 2)
 TRAJECTORY_JSON = "trajectory.json"
 TRAJECTORY_NPZ = "trajectory.npz"
 
@@ -53,6 +59,8 @@ _ARRAYS = (
     "foot_contact",
     "light_position_m",
 )
+# Arrays added after version 1 (absent from older files: loaded as None).
+_ARRAYS_SINCE_V2 = ("floor_contact",)
 
 
 class TrajectoryFormatError(ValueError):
@@ -79,6 +87,8 @@ class Trajectory:
     head_position_m: np.ndarray  # (F, 3)
     foot_contact: np.ndarray  # (F, feet) bool
     light_position_m: np.ndarray  # (3,)
+    floor_contact: np.ndarray | None = None
+    """(F,) bool: any frog geom touches the floor; None in version 1 files."""
 
     @property
     def n_frames(self) -> int:
@@ -122,6 +132,7 @@ def replay(compiled, genome: np.ndarray, symmetric: bool = True) -> Trajectory:
         "actuator_force": np.zeros((frames, model.nu)),
         "head_position_m": np.zeros((frames, 3)),
         "foot_contact": np.zeros((frames, len(foot_ids)), dtype=bool),
+        "floor_contact": np.zeros(frames, dtype=bool),
     }
     head = layout.head_sensor_adr
 
@@ -140,6 +151,7 @@ def replay(compiled, genome: np.ndarray, symmetric: bool = True) -> Trajectory:
             elif geom2 == layout.floor_geom_id:
                 touching.add(int(geom1))
         record["foot_contact"][frame] = [int(g) in touching for g in foot_ids]
+        record["floor_contact"][frame] = bool(touching)
 
     capture(0)
     fitness = 0.0
@@ -187,6 +199,9 @@ def save_trajectory(trajectory: Trajectory, path) -> tuple[Path, Path]:
     json_path, npz_path = _paths(path)
     json_path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(trajectory, name) for name in _ARRAYS}
+    for name in _ARRAYS_SINCE_V2:
+        if getattr(trajectory, name) is not None:
+            arrays[name] = getattr(trajectory, name)
     write_npz_atomically(npz_path, arrays)
     write_json_atomically(
         json_path,
@@ -218,14 +233,16 @@ def load_trajectory(path) -> Trajectory:
         raise TrajectoryFormatError(f"{json_path}: not a readable trajectory: {error}") from None
     if not isinstance(meta, dict) or meta.get("format") != TRAJECTORY_FORMAT:
         raise TrajectoryFormatError(f"{json_path}: not a frog_addon trajectory")
-    if meta.get("version") != TRAJECTORY_VERSION:
+    if meta.get("version") not in READABLE_VERSIONS:
         raise TrajectoryFormatError(
-            f"{json_path}: trajectory version {meta.get('version')!r} is not {TRAJECTORY_VERSION}"
+            f"{json_path}: trajectory version {meta.get('version')!r} is not one of "
+            f"{READABLE_VERSIONS}"
         )
+    newer = _ARRAYS_SINCE_V2 if meta["version"] >= 2 else ()
     npz_path = json_path.parent / str(meta.get("arrays", npz_path.name))
     try:
         with np.load(npz_path, allow_pickle=False) as archive:
-            arrays = {name: archive[name] for name in _ARRAYS}
+            arrays = {name: archive[name] for name in _ARRAYS + newer}
     except FileNotFoundError:
         raise TrajectoryFormatError(f"{npz_path}: missing (the arrays of {json_path})") from None
     except Exception as error:  # zipfile errors, missing keys, object arrays
@@ -261,9 +278,10 @@ def _check_shapes(t: Trajectory, source: Path) -> None:
         "head_position_m": (n, 3),
         "foot_contact": (n, len(t.foot_names)),
         "light_position_m": (3,),
+        "floor_contact": (n,),
     }
     for name, shape in expected.items():
-        if getattr(t, name).shape != shape:
+        if getattr(t, name) is not None and getattr(t, name).shape != shape:
             raise TrajectoryFormatError(
                 f"{source}: array {name!r} has shape {getattr(t, name).shape}, want {shape}"
             )

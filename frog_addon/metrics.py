@@ -1,0 +1,154 @@
+"""What a replayed frog did, in numbers: jumps, distances, heights.
+
+The one definition of a *jump* in the project lives here: an airborne phase,
+i.e. a run of control frames in which no frog geom touches the floor, lasting
+at least `JumpRule.min_flight_s`, during which the head rises at least
+`JumpRule.min_head_rise_m` above its height at take-off.
+
+  from frog_addon.metrics import episode_metrics, airborne_phases
+  metrics = episode_metrics(load_trajectory("runs/x"))      # EpisodeMetrics
+  metrics.jumps, metrics.forward_distance_m, metrics.max_head_height_m
+  for phase in airborne_phases(trajectory): phase.is_jump, phase.duration_s
+
+Sharp edges: contact is sampled once per control frame (1/60 s), not at every
+physics step, so a touch shorter than a frame can be missed and a flight's
+duration is known to a frame. Needs `Trajectory.floor_contact` (trajectory
+version 2): an older file raises MetricsError naming `replay` to rerun.
+numpy only; no MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+class MetricsError(ValueError):
+    """A trajectory lacks what the metrics need; the message says what to do."""
+
+
+@dataclass(frozen=True)
+class JumpRule:
+    """When an airborne phase counts as a jump."""
+
+    min_flight_s: float = 0.1
+    """Shortest flight (6 control frames at 60 Hz): shorter ones are bounces and skips."""
+    min_head_rise_m: float = 0.02
+    """Least rise of the head above its take-off height during the flight."""
+
+    def min_frames(self, control_step_s: float) -> int:
+        # the small tolerance keeps 0.1 s / (1/60 s) at 6 frames despite rounding
+        return max(1, math.ceil(self.min_flight_s / control_step_s - 1e-9))
+
+
+@dataclass(frozen=True)
+class AirbornePhase:
+    """Frames first..last (inclusive) with no floor contact at all."""
+
+    first_frame: int
+    last_frame: int
+    duration_s: float
+    """Frames in the air times the control step."""
+    head_rise_m: float
+    """Highest head height in the phase minus the head's height at take-off."""
+    forward_m: float
+    """Head x at the first contact after the phase (or the last frame) minus at take-off."""
+    is_jump: bool
+
+
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """One replayed episode. Distances in metres; fitness lower is better."""
+
+    cumulative_distance_m: float
+    """The head's distance to the light summed over the control steps: the fitness."""
+    forward_distance_m: float
+    """Head x at the last frame minus at frame 0 (towards the light is +)."""
+    jumps: int
+    max_head_height_m: float
+    """Highest head position above the floor (z) over the episode."""
+    airborne_phases: int
+    """Every phase without floor contact, jumps or not."""
+    airborne_time_s: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def airborne_phases(trajectory, rule: JumpRule = JumpRule()) -> list[AirbornePhase]:
+    """Every maximal run of frames without floor contact, marked jump or not.
+
+    Take-off is the last frame in contact before the phase (frame 0's state if
+    the episode starts in the air). A phase still airborne at the last frame
+    is kept: it counts if it already meets the rule.
+    """
+    contact = _floor_contact(trajectory)
+    head = np.asarray(trajectory.head_position_m, dtype=np.float64)
+    step = float(trajectory.control_step_s)
+    min_frames = rule.min_frames(step)
+    phases = []
+    frame, n = 0, len(contact)
+    while frame < n:
+        if contact[frame]:
+            frame += 1
+            continue
+        first = frame
+        while frame < n and not contact[frame]:
+            frame += 1
+        last = frame - 1
+        take_off = max(first - 1, 0)
+        landing = min(last + 1, n - 1)
+        frames_in_air = last - first + 1
+        rise = float(head[first : last + 1, 2].max() - head[take_off, 2])
+        phases.append(
+            AirbornePhase(
+                first_frame=first,
+                last_frame=last,
+                duration_s=frames_in_air * step,
+                head_rise_m=rise,
+                forward_m=float(head[landing, 0] - head[take_off, 0]),
+                is_jump=frames_in_air >= min_frames and rise >= rule.min_head_rise_m,
+            )
+        )
+    return phases
+
+
+def cumulative_distance(trajectory) -> float:
+    """The fitness recomputed from the head positions: the sum over frames
+    1..end of the head's distance to the light (frame 0 is before any step)."""
+    head = np.asarray(trajectory.head_position_m, dtype=np.float64)
+    light = np.asarray(trajectory.light_position_m, dtype=np.float64)
+    return float(np.linalg.norm(head[1:] - light, axis=1).sum())
+
+
+def episode_metrics(trajectory, rule: JumpRule = JumpRule()) -> EpisodeMetrics:
+    """The numbers of one episode; the cumulative distance is the recorded
+    fitness (inf for a diverged episode)."""
+    phases = airborne_phases(trajectory, rule)
+    head = np.asarray(trajectory.head_position_m, dtype=np.float64)
+    return EpisodeMetrics(
+        cumulative_distance_m=float(trajectory.fitness),
+        forward_distance_m=float(head[-1, 0] - head[0, 0]),
+        jumps=sum(phase.is_jump for phase in phases),
+        max_head_height_m=float(head[:, 2].max()),
+        airborne_phases=len(phases),
+        airborne_time_s=float(sum(phase.duration_s for phase in phases)),
+    )
+
+
+def _floor_contact(trajectory) -> np.ndarray:
+    contact = getattr(trajectory, "floor_contact", None)
+    if contact is None:
+        raise MetricsError(
+            "the trajectory has no floor_contact (a version 1 file): replay the run again "
+            "with `python -m frog_addon replay RUN` to record it"
+        )
+    contact = np.asarray(contact, dtype=bool)
+    if contact.shape != (len(trajectory.head_position_m),):
+        raise MetricsError(
+            f"floor_contact has shape {contact.shape}, want one flag per frame "
+            f"({len(trajectory.head_position_m)},)"
+        )
+    return contact
