@@ -21,7 +21,7 @@ from .validation import ModelError, validate
 
 PRESETS = ("paper",)
 # Modules that add subcommands: each has add_subcommands(subparsers).
-COMMAND_MODULES: tuple[str, ...] = (".cli_evolve",)
+COMMAND_MODULES: tuple[str, ...] = (".cli_evolve", ".cli_compare")
 
 EXIT_USER_ERROR = 2
 

@@ -1,0 +1,723 @@
+"""The paper's experiment: skeleton control against muscle control, with figures.
+
+Runs ESP for both control modes on the same frog, with the same seeds and the
+same evaluation budget (Table 2 by default), one run folder per seed and mode,
+and writes a report: fitness curves, the best frogs' head paths (side view,
+like the paper's Fig. 3), a table of metrics per run, and summary.md.
+
+  settings = CompareSettings(seeds=(1, 2, 3, 4, 5), generations=100)
+  report = Comparison("reports/x", settings).run()      # resumes unfinished runs
+  report.rows                                           # one RunRow per seed and mode
+
+Report folder: `compare.json` (settings, and every invocation that worked on
+it), `runs/<mode>-seed<seed>/` (EvolutionRun folders, each with its replayed
+`trajectory.json/.npz`), `best/<mode>/trajectory.json/.npz` (the best run of
+each mode, for the Blender bake), `fitness_curves.png`,
+`head_trajectories.png`, `table.csv`, `summary.md`.
+
+Sharp edges: rerunning with the same folder resumes (finished runs are only
+replayed again, which is exact); different settings are refused, naming the
+option. A lock file stops two processes working on one report. The report is
+rewritten after each finished run, so a stopped comparison leaves a partial
+but true report (summary.md says which runs are missing). Plotting needs
+matplotlib (optional: `pip install matplotlib`), imported only here, Agg.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime
+import io
+import json
+import math
+import os
+import platform
+import shutil
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .metrics import JumpRule, episode_metrics
+from .model import FrogSpec, spec_to_json
+from .run import (
+    EvolutionRun,
+    RunFolderError,
+    RunSettings,
+    history_fitness,
+    read_run_folder,
+    write_json_atomically,
+)
+
+COMPARE_FORMAT = "frog_addon.compare"
+COMPARE_VERSION = 1
+COMPARE_FILE = "compare.json"
+LOCK_FILE = "compare.lock"
+MODES = ("skeleton", "muscle")
+# Fixed colours so that every figure tells the modes apart the same way.
+MODE_COLOURS = {"skeleton": "tab:blue", "muscle": "tab:red"}
+TABLE_COLUMNS = (
+    "mode",
+    "seed",
+    "generations",
+    "evaluations",
+    "cumulative_distance_m",
+    "forward_distance_m",
+    "jumps",
+    "max_head_height_m",
+    "airborne_time_s",
+    "evolution_s",
+)
+
+
+class CompareError(Exception):
+    """A comparison cannot go on as asked; the message says what to change."""
+
+
+@dataclass(frozen=True)
+class CompareSettings:
+    """What both modes are run with; the defaults are the paper's Table 2."""
+
+    seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
+    generations: int = 100
+    n_hidden: int = 20
+    subpop_size: int = 10
+    trials_per_neuron: int = 10
+    stagnation_generations: int = 5
+    episode_steps: int | None = None
+    """Control steps per episode; None keeps the model's (the paper: 200)."""
+    modes: tuple[str, ...] = MODES
+
+    def __post_init__(self):
+        if not self.seeds:
+            raise CompareError("give at least one seed")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise CompareError(f"seeds repeat: {self.seeds}")
+        unknown = [mode for mode in self.modes if mode not in MODES]
+        if unknown or not self.modes:
+            raise CompareError(f"modes must be among {MODES}, got {self.modes}")
+        if self.episode_steps is not None and self.episode_steps < 1:
+            raise CompareError(f"episode_steps must be >= 1, got {self.episode_steps}")
+
+    def run_settings(self, mode: str, seed: int) -> RunSettings:
+        try:
+            return RunSettings(
+                mode=mode,
+                symmetric=True,
+                n_hidden=self.n_hidden,
+                generations=self.generations,
+                seed=seed,
+                subpop_size=self.subpop_size,
+                trials_per_neuron=self.trials_per_neuron,
+                stagnation_generations=self.stagnation_generations,
+            )
+        except ValueError as error:
+            raise CompareError(str(error)) from None
+
+    def to_json(self) -> dict:
+        document = asdict(self)
+        document["seeds"] = list(self.seeds)
+        document["modes"] = list(self.modes)
+        return document
+
+    @classmethod
+    def from_json(cls, document: dict) -> CompareSettings:
+        document = dict(document)
+        document["seeds"] = tuple(document["seeds"])
+        document["modes"] = tuple(document["modes"])
+        return cls(**document)
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """One run's line of the table (metrics of its best network, replayed)."""
+
+    mode: str
+    seed: int
+    generations: int
+    evaluations: int
+    cumulative_distance_m: float
+    forward_distance_m: float
+    jumps: int
+    max_head_height_m: float
+    airborne_time_s: float
+    evolution_s: float
+    """Wall time of the run's generations (summed over sessions)."""
+
+
+@dataclass
+class Report:
+    folder: Path
+    rows: list[RunRow]
+    missing: list[str] = field(default_factory=list)
+    """Runs not finished yet ("muscle-seed3"), absent from the rows."""
+    files: list[Path] = field(default_factory=list)
+
+
+def run_name(mode: str, seed: int) -> str:
+    return f"{mode}-seed{seed}"
+
+
+def default_spec(mode: str, settings: CompareSettings) -> FrogSpec:
+    """The paper frog for `mode`, its episode length as the settings say."""
+    from .presets import paper_frog
+
+    spec = paper_frog(control_mode=mode)
+    if settings.episode_steps is not None:
+        spec.environment.episode_steps = settings.episode_steps
+    return spec
+
+
+class Comparison:
+    """Both modes, every seed, in one report folder (see the module docstring)."""
+
+    def __init__(
+        self,
+        folder,
+        settings: CompareSettings,
+        command: str | None = None,
+        nthread: int = 0,
+        log=print,
+        rule: JumpRule | None = None,
+    ):
+        self.folder = Path(folder)
+        self.settings = settings
+        self.command = command
+        self.nthread = nthread
+        self.log = log
+        self.rule = JumpRule() if rule is None else rule
+
+    # -- the whole comparison ---------------------------------------------------
+
+    def run(self) -> Report:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        with _Lock(self.folder / LOCK_FILE):
+            self._record_invocation()
+            report = self.write_report()
+            for seed in self.settings.seeds:
+                for mode in self.settings.modes:
+                    if self._finish_run(mode, seed):
+                        report = self.write_report()
+        return report
+
+    def run_folder(self, mode: str, seed: int) -> Path:
+        return self.folder / "runs" / run_name(mode, seed)
+
+    def _record_invocation(self) -> None:
+        path = self.folder / COMPARE_FILE
+        now = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+        invocation = {"command": self.command, "started_utc": now, "machine": machine_text()}
+        if path.exists():
+            document = _read_json(path)
+            if document.get("format") != COMPARE_FORMAT:
+                raise CompareError(f"{path}: not a frog_addon comparison; choose another --out")
+            saved = CompareSettings.from_json(document["settings"])
+            if saved != self.settings:
+                differences = [
+                    f"{name}: saved {getattr(saved, name)!r}, "
+                    f"asked {getattr(self.settings, name)!r}"
+                    for name in saved.to_json()
+                    if getattr(saved, name) != getattr(self.settings, name)
+                ]
+                raise CompareError(
+                    f"{path}: this report was made with other settings ("
+                    + "; ".join(differences)
+                    + "); rerun with the saved ones or choose another --out"
+                )
+            document["invocations"].append(invocation)
+        else:
+            document = {
+                "format": COMPARE_FORMAT,
+                "version": COMPARE_VERSION,
+                "settings": self.settings.to_json(),
+                "invocations": [invocation],
+            }
+        write_json_atomically(path, document)
+
+    def _finish_run(self, mode: str, seed: int) -> bool:
+        """Create or resume one run and evolve it to the end; True when it was
+        evolved or replayed in this call, False when it was already done."""
+        from .trajectory import TRAJECTORY_VERSION, replay, save_trajectory
+
+        folder = self.run_folder(mode, seed)
+        settings = self.settings.run_settings(mode, seed)
+        spec = default_spec(mode, self.settings)
+        run = self._open(folder, spec, settings)
+        name = run_name(mode, seed)
+        if run.esp.generation < settings.generations:
+            self.log(
+                f"{name}: generation {run.esp.generation}/{settings.generations}, "
+                f"{run.esp.settings.networks_per_generation} networks per generation, "
+                f"{run.evaluator.nthread} threads"
+            )
+            run.callback = self._progress_logger(name)
+            status = run.run()
+            if status.state != "finished":
+                raise CompareError(f"{name}: the run ended {status.state}: {status.error}")
+        elif _trajectory_is_current(folder, TRAJECTORY_VERSION):
+            return False
+        # replay is exact (bit-identical to the evaluation), so redoing it is safe
+        trajectory = replay(run.compiled, run.best_genome, settings.symmetric)
+        save_trajectory(trajectory, folder)
+        self.log(f"{name}: finished, best fitness {run.best_fitness:.2f}")
+        return True
+
+    def _open(self, folder: Path, spec: FrogSpec, settings: RunSettings) -> EvolutionRun:
+        if not (folder / "run.json").exists():
+            try:
+                return EvolutionRun.create(folder, spec, settings, nthread=self.nthread)
+            except ValueError as error:  # ESP's settings checks (e.g. subpopulation size)
+                raise CompareError(str(error)) from None
+        try:
+            saved_settings, saved_spec = read_run_folder(folder)
+        except RunFolderError as error:
+            raise CompareError(str(error)) from None
+        wanted = replace(settings, generations=saved_settings.generations)
+        if saved_settings != wanted:
+            raise CompareError(
+                f"{folder}: its run has settings {asdict(saved_settings)}, this comparison "
+                f"wants {asdict(settings)}; remove the folder or choose another --out"
+            )
+        if spec_to_json(saved_spec) != spec_to_json(spec):
+            raise CompareError(
+                f"{folder / 'spec.json'}: the run's model differs from today's paper frog "
+                "(the preset changed since it started); choose another --out"
+            )
+        try:
+            return EvolutionRun.resume(
+                folder, generations=settings.generations, nthread=self.nthread
+            )
+        except RunFolderError as error:
+            raise CompareError(str(error)) from None
+
+    def _progress_logger(self, name: str):
+        def report(event) -> None:
+            if event.kind != "generation":
+                return
+            eta = f", ETA {event.eta_s / 60:.1f} min" if math.isfinite(event.eta_s) else ""
+            self.log(
+                f"{name}: generation {event.generation}/{event.generations} best "
+                f"{event.best_fitness:.2f} mean {event.mean_fitness:.2f} "
+                f"{event.evaluations_per_s:.0f} evals/s{eta}"
+            )
+
+        return report
+
+    # -- the report -------------------------------------------------------------
+
+    def collect(self):
+        """(rows, histories, trajectories, missing) of the finished runs."""
+        from .trajectory import TRAJECTORY_VERSION, load_trajectory
+
+        rows, histories, trajectories, missing = [], {}, {}, []
+        for seed in self.settings.seeds:
+            for mode in self.settings.modes:
+                folder = self.run_folder(mode, seed)
+                done = _finished_history(folder, self.settings.generations)
+                if done is None or not _trajectory_is_current(folder, TRAJECTORY_VERSION):
+                    missing.append(run_name(mode, seed))
+                    continue
+                trajectory = load_trajectory(folder)
+                metrics = episode_metrics(trajectory, self.rule)
+                rows.append(
+                    RunRow(
+                        mode=mode,
+                        seed=seed,
+                        generations=len(done),
+                        evaluations=int(done[-1]["evaluations"]),
+                        cumulative_distance_m=metrics.cumulative_distance_m,
+                        forward_distance_m=metrics.forward_distance_m,
+                        jumps=metrics.jumps,
+                        max_head_height_m=metrics.max_head_height_m,
+                        airborne_time_s=metrics.airborne_time_s,
+                        evolution_s=float(sum(entry["seconds"] for entry in done)),
+                    )
+                )
+                histories[(mode, seed)] = done
+                trajectories[(mode, seed)] = trajectory
+        return rows, histories, trajectories, missing
+
+    def write_report(self) -> Report:
+        rows, histories, trajectories, missing = self.collect()
+        files = [self.folder / "table.csv", self.folder / "summary.md"]
+        _write_text(self.folder / "table.csv", table_csv(rows))
+        best_folders = self._copy_best(rows)
+        if rows:
+            plot_fitness_curves(histories, self.folder / "fitness_curves.png")
+            plot_head_trajectories(trajectories, rows, self.folder / "head_trajectories.png")
+            files += [self.folder / "fitness_curves.png", self.folder / "head_trajectories.png"]
+        _write_text(
+            self.folder / "summary.md",
+            summary_markdown(self, rows, missing, best_folders),
+        )
+        return Report(self.folder, rows, missing, files)
+
+    def _copy_best(self, rows: list[RunRow]) -> dict[str, Path]:
+        """best/<mode>/trajectory.*: the run with the lowest fitness per mode."""
+        best = {}
+        for mode in self.settings.modes:
+            candidates = [row for row in rows if row.mode == mode]
+            if not candidates:
+                continue
+            winner = min(candidates, key=lambda row: row.cumulative_distance_m)
+            target = self.folder / "best" / mode
+            target.mkdir(parents=True, exist_ok=True)
+            source = self.run_folder(mode, winner.seed)
+            for name in ("trajectory.json", "trajectory.npz"):
+                shutil.copyfile(source / name, target / (name + ".tmp"))
+                os.replace(target / (name + ".tmp"), target / name)
+            _write_text(
+                target / "source.json",
+                json.dumps({"run": f"runs/{run_name(mode, winner.seed)}", "seed": winner.seed})
+                + "\n",
+            )
+            best[mode] = target
+        return best
+
+
+# --- tables and text -------------------------------------------------------------
+
+
+def table_csv(rows: list[RunRow]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(TABLE_COLUMNS)
+    for row in rows:
+        writer.writerow(_formatted(row))
+    return buffer.getvalue()
+
+
+def _formatted(row: RunRow) -> list[str]:
+    return [
+        row.mode,
+        str(row.seed),
+        str(row.generations),
+        str(row.evaluations),
+        f"{row.cumulative_distance_m:.3f}",
+        f"{row.forward_distance_m:.3f}",
+        str(row.jumps),
+        f"{row.max_head_height_m:.3f}",
+        f"{row.airborne_time_s:.3f}",
+        f"{row.evolution_s:.0f}",
+    ]
+
+
+def table_markdown(rows: list[RunRow]) -> str:
+    header = (
+        "| mode | seed | generations | evaluations | final cumulative distance (m) | "
+        "forward distance (m) | jumps | max head height (m) | airborne (s) | evolution (s) |"
+    )
+    lines = [header, "|" + "---|" * len(TABLE_COLUMNS)]
+    lines += ["| " + " | ".join(_formatted(row)) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def mode_means_markdown(rows: list[RunRow], modes) -> str:
+    lines = [
+        "| mode | runs | cumulative distance (m), mean ± sd | forward (m) | jumps | "
+        "max head height (m) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for mode in modes:
+        chosen = [row for row in rows if row.mode == mode]
+        if not chosen:
+            continue
+
+        def stat(key, digits=2, chosen=chosen):
+            values = np.array([getattr(row, key) for row in chosen], dtype=float)
+            spread = values.std(ddof=1) if len(values) > 1 else 0.0
+            return f"{values.mean():.{digits}f} ± {spread:.{digits}f}"
+
+        lines.append(
+            f"| {mode} | {len(chosen)} | {stat('cumulative_distance_m', 1)} | "
+            f"{stat('forward_distance_m')} | {stat('jumps', 1)} | {stat('max_head_height_m', 3)} |"
+        )
+    return "\n".join(lines)
+
+
+def machine_text() -> str:
+    import mujoco
+
+    return (
+        f"{os.cpu_count()} cores ({platform.processor() or platform.machine()}), "
+        f"{platform.system()} {platform.release()}, Python {platform.python_version()}, "
+        f"numpy {np.__version__}, mujoco {mujoco.__version__}"
+    )
+
+
+def summary_markdown(comparison: Comparison, rows, missing, best_folders) -> str:
+    settings = comparison.settings
+    document = _read_json(comparison.folder / COMPARE_FILE)
+    rule = comparison.rule
+    lines = [
+        "# Skeleton control against muscle control",
+        "",
+        "Fitness = the head's distance to the light summed over the episode's control "
+        "steps (m); lower is better. Every number below is what the runs produced.",
+        "",
+        "## Settings",
+        "",
+        f"- seeds {list(settings.seeds)}, modes {list(settings.modes)}, symmetric I/O",
+        f"- {settings.generations} generations, {settings.n_hidden} hidden neurons "
+        f"(subpopulations), {settings.subpop_size} neurons per subpopulation, "
+        f"{settings.trials_per_neuron} trials per neuron "
+        f"({settings.subpop_size * settings.trials_per_neuron} networks per generation), "
+        f"burst mutation after {settings.stagnation_generations} generations without "
+        "improvement",
+        "- episode: "
+        + (
+            f"{settings.episode_steps} control steps"
+            if settings.episode_steps is not None
+            else "the model's (paper frog: 200 control steps of 1/60 s)"
+        ),
+        f"- a jump: no frog geom touching the floor for at least {rule.min_flight_s} s, "
+        f"with the head rising at least {rule.min_head_rise_m * 100:.0f} cm above its "
+        "take-off height (frog_addon/metrics.py)",
+        "",
+        "## Commands that produced this report",
+        "",
+    ]
+    for invocation in document["invocations"]:
+        command = invocation["command"] or "(from Python: Comparison.run())"
+        lines.append(
+            f"- `{command}` — started {invocation['started_utc']}, on {invocation['machine']}"
+        )
+    lines += ["", "## Runs", ""]
+    if missing:
+        lines += [
+            f"**Not finished yet ({len(missing)}):** {', '.join(missing)}. Rerun the same "
+            "command to resume them.",
+            "",
+        ]
+    lines += [table_markdown(rows), "", "Per mode:", "", mode_means_markdown(rows, settings.modes)]
+    lines += ["", "## Files", ""]
+    if rows:
+        lines += [
+            "- `fitness_curves.png`: best-so-far and generation-mean fitness per "
+            "generation, mean over seeds with the range (min-max) shaded",
+            "- `head_trajectories.png`: the head's path, side view (x forward, z up), every "
+            "run thin, each mode's best run thick",
+        ]
+    lines.append("- `table.csv`: the table above")
+    for mode, folder in best_folders.items():
+        source = json.loads((folder / "source.json").read_text(encoding="utf-8"))
+        lines.append(
+            f"- `best/{mode}/trajectory.json` + `.npz`: the best {mode} frog "
+            f"(`{source['run']}`), for the Blender bake"
+        )
+    lines.append("- `runs/<mode>-seed<seed>/`: each run's folder (checkpoints, trajectory)")
+    return "\n".join(lines) + "\n"
+
+
+# --- figures ---------------------------------------------------------------------
+
+
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        raise CompareError(
+            "the report's figures need matplotlib: pip install matplotlib "
+            "(into the Python that runs frog_addon)"
+        ) from None
+    matplotlib.use("Agg")  # headless; set before pyplot is imported
+    import matplotlib.pyplot as pyplot
+
+    return pyplot
+
+
+def plot_fitness_curves(histories: dict, path: Path) -> None:
+    """Two panels: best-so-far and generation-mean fitness per generation; per
+    mode the mean over seeds, the min-max range shaded."""
+    pyplot = _pyplot()
+    figure, axes = pyplot.subplots(1, 2, figsize=(11, 4.2), sharey=False)
+    for mode in MODES:
+        runs = [history for (m, _), history in sorted(histories.items()) if m == mode]
+        if not runs:
+            continue
+        length = min(len(history) for history in runs)
+        for axis, key, title in (
+            (axes[0], "best_fitness_so_far", "best network so far"),
+            (axes[1], "mean_fitness", "mean of the generation's networks"),
+        ):
+            values = np.array([history_fitness(history[:length], key) for history in runs])
+            values[~np.isfinite(values)] = np.nan  # a diverged generation mean
+            generations = np.arange(1, length + 1)
+            mean = np.nanmean(values, axis=0)
+            axis.plot(
+                generations, mean, color=MODE_COLOURS[mode], label=f"{mode} ({len(runs)} seeds)"
+            )
+            axis.fill_between(
+                generations,
+                np.nanmin(values, axis=0),
+                np.nanmax(values, axis=0),
+                color=MODE_COLOURS[mode],
+                alpha=0.2,
+                linewidth=0,
+            )
+            axis.set_title(title)
+            axis.set_xlabel("generation")
+            axis.set_ylabel("summed head-to-light distance (m)")
+            axis.grid(alpha=0.3)
+    axes[0].legend()
+    figure.suptitle(
+        "ESP fitness (lower is better): mean over seeds (line), min-max over seeds (shaded)"
+    )
+    figure.tight_layout()
+    _save_figure(figure, path, pyplot)
+
+
+def plot_head_trajectories(trajectories: dict, rows: list[RunRow], path: Path) -> None:
+    """Side view of the head (x forward, z up) like the paper's Fig. 3: one
+    panel per mode, every seed thin, the mode's best run thick."""
+    pyplot = _pyplot()
+    modes = [mode for mode in MODES if any(row.mode == mode for row in rows)]
+    figure, axes = pyplot.subplots(
+        len(modes), 1, figsize=(11, 2.6 * len(modes) + 0.6), squeeze=False
+    )
+    x_max = max(float(t.head_position_m[:, 0].max()) for t in trajectories.values())
+    x_min = min(float(t.head_position_m[:, 0].min()) for t in trajectories.values())
+    z_max = max(float(t.head_position_m[:, 2].max()) for t in trajectories.values())
+    for axis, mode in zip(axes[:, 0], modes, strict=True):
+        chosen = [row for row in rows if row.mode == mode]
+        best = min(chosen, key=lambda row: row.cumulative_distance_m)
+        for row in chosen:
+            head = trajectories[(mode, row.seed)].head_position_m
+            is_best = row is best
+            axis.plot(
+                head[:, 0],
+                head[:, 2],
+                color=MODE_COLOURS[mode],
+                linewidth=2.0 if is_best else 0.7,
+                alpha=1.0 if is_best else 0.45,
+                label=(
+                    f"best: seed {row.seed}, fitness {row.cumulative_distance_m:.1f}, "
+                    f"{row.jumps} jump(s)"
+                    if is_best
+                    else None
+                ),
+            )
+        axis.set_title(f"{mode} control: head path, side view")
+        axis.set_xlim(x_min - 0.05, x_max + 0.05)
+        axis.set_ylim(0.0, z_max * 1.1 + 0.01)
+        axis.set_xlabel("x: forward towards the light (m)")
+        axis.set_ylabel("z: height (m)")
+        axis.grid(alpha=0.3)
+        axis.legend(loc="upper left")
+    figure.tight_layout()
+    _save_figure(figure, path, pyplot)
+
+
+def _save_figure(figure, path: Path, pyplot) -> None:
+    temporary = path.with_name(path.name + ".tmp.png")
+    figure.savefig(temporary, dpi=110)
+    pyplot.close(figure)
+    os.replace(temporary, path)
+
+
+# --- files -----------------------------------------------------------------------
+
+
+def _finished_history(folder: Path, generations: int) -> list[dict] | None:
+    """The run's history when it has `generations` generations, else None."""
+    path = folder / "checkpoint.json"
+    if not path.exists():
+        return None
+    history = _read_json(path).get("history", [])
+    return history[:generations] if len(history) >= generations else None
+
+
+def _trajectory_is_current(folder: Path, version: int) -> bool:
+    """A replay newer than the last checkpoint, in today's trajectory version."""
+    trajectory, checkpoint = folder / "trajectory.json", folder / "checkpoint.json"
+    if not trajectory.exists() or not checkpoint.exists():
+        return False
+    if trajectory.stat().st_mtime < checkpoint.stat().st_mtime:
+        return False
+    return _read_json(trajectory).get("version") == version
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as error:
+        raise CompareError(f"{path}: not readable: {error}") from None
+
+
+def _write_text(path: Path, text: str) -> None:
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)
+
+
+class _Lock:
+    """An exclusive lock file holding the owner's pid; a stale one (its process
+    gone) is taken over."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        for _ in range(2):
+            try:
+                descriptor = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                if _lock_is_stale(self.path):
+                    self.path.unlink(missing_ok=True)
+                    continue
+                raise CompareError(
+                    f"{self.path}: another compare (pid {self.path.read_text().strip()}) is "
+                    "working on this report; wait for it, or delete the file if it is gone"
+                ) from None
+            with os.fdopen(descriptor, "w") as handle:
+                handle.write(f"{os.getpid()}\n")
+            return self
+        raise CompareError(f"{self.path}: could not take the lock")
+
+    def __exit__(self, *exc):
+        self.path.unlink(missing_ok=True)
+        return False
+
+
+def _lock_is_stale(path: Path) -> bool:
+    try:
+        pid = int(path.read_text().strip())
+    except (OSError, ValueError):
+        return True
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return False
+
+
+def command_line(folder, settings: CompareSettings) -> str:
+    """The command that makes (or resumes) this report, every option spelled out
+    (--threads left out: it never changes results)."""
+    import shlex
+
+    seeds = settings.seeds
+    parts = (
+        ["--seeds", str(len(seeds))]
+        if seeds == tuple(range(1, len(seeds) + 1))
+        else ["--seed-list", ",".join(str(seed) for seed in seeds)]
+    )
+    parts += [
+        "--generations", str(settings.generations),
+        "--hidden", str(settings.n_hidden),
+        "--subpop-size", str(settings.subpop_size),
+        "--trials", str(settings.trials_per_neuron),
+        "--stagnation", str(settings.stagnation_generations),
+    ]  # fmt: skip
+    if settings.episode_steps is not None:
+        parts += ["--episode-steps", str(settings.episode_steps)]
+    if settings.modes != MODES:
+        raise CompareError(
+            f"the command line runs both modes; these settings have {settings.modes}"
+        )
+    parts += ["--out", str(folder)]
+    return "python -m frog_addon compare " + " ".join(shlex.quote(part) for part in parts)

@@ -1,0 +1,144 @@
+"""`compare` on a tiny budget writes every file of the report; rerunning
+resumes; other settings are refused; a missing matplotlib is named."""
+
+import csv
+import json
+import sys
+
+import pytest
+
+from frog_addon import cli
+from frog_addon.compare import CompareError, CompareSettings, Comparison, default_spec
+from frog_addon.run import EvolutionRun
+from frog_addon.trajectory import load_trajectory
+
+TINY = [
+    "--seeds", "2", "--generations", "2", "--subpop-size", "4", "--trials", "2",
+    "--hidden", "3", "--episode-steps", "20", "--threads", "1",
+]  # fmt: skip
+REPORT_FILES = (
+    "compare.json",
+    "summary.md",
+    "table.csv",
+    "fitness_curves.png",
+    "head_trajectories.png",
+    "best/skeleton/trajectory.json",
+    "best/skeleton/trajectory.npz",
+    "best/muscle/trajectory.json",
+    "best/muscle/trajectory.npz",
+)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("report")
+    assert cli.main(["compare", *TINY, "--out", str(folder)]) == 0
+    return folder
+
+
+def test_compare_writes_every_file_of_the_report(report):
+    for name in REPORT_FILES:
+        path = report / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    for name in ("fitness_curves.png", "head_trajectories.png"):
+        assert (report / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for mode in ("skeleton", "muscle"):
+        for seed in (1, 2):
+            run = report / "runs" / f"{mode}-seed{seed}"
+            trajectory = load_trajectory(run)
+            assert trajectory.mode == mode and trajectory.n_frames == 21
+            assert trajectory.floor_contact is not None
+    assert not (report / "compare.lock").exists()
+
+
+def test_the_table_has_one_row_per_seed_and_mode_with_the_same_budget(report):
+    with open(report / "table.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert sorted((row["mode"], row["seed"]) for row in rows) == [
+        ("muscle", "1"), ("muscle", "2"), ("skeleton", "1"), ("skeleton", "2"),
+    ]  # fmt: skip
+    # the same evaluation budget: 2 generations of 4 * 2 networks, both modes
+    assert {row["evaluations"] for row in rows} == {"16"}
+    for row in rows:
+        trajectory = load_trajectory(report / "runs" / f"{row['mode']}-seed{row['seed']}")
+        assert float(row["cumulative_distance_m"]) == pytest.approx(trajectory.fitness, abs=5e-4)
+        head = trajectory.head_position_m
+        assert float(row["forward_distance_m"]) == pytest.approx(head[-1, 0] - head[0, 0], abs=5e-4)
+        assert float(row["max_head_height_m"]) == pytest.approx(head[:, 2].max(), abs=5e-4)
+        assert int(row["jumps"]) >= 0
+
+
+def test_the_summary_names_the_command_the_machine_and_every_run(report):
+    summary = (report / "summary.md").read_text()
+    assert "python -m frog_addon compare --seeds 2 --generations 2" in summary
+    assert "cores" in summary
+    for mode in ("skeleton", "muscle"):
+        for seed in (1, 2):
+            assert f"| {mode} | {seed} | 2 | 16 |" in summary
+    assert "Not finished" not in summary
+    best = json.loads((report / "best" / "muscle" / "source.json").read_text())
+    assert best["run"] in summary
+
+
+def test_rerunning_resumes_and_evolves_nothing_again(report):
+    before = {
+        path: path.stat().st_mtime_ns for path in report.glob("runs/*/checkpoint.json")
+    }
+    lines = []
+    settings = CompareSettings(
+        seeds=(1, 2), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
+        episode_steps=20,
+    )  # fmt: skip
+    Comparison(report, settings, command="again", nthread=1, log=lines.append).run()
+    after = {path: path.stat().st_mtime_ns for path in report.glob("runs/*/checkpoint.json")}
+    assert before == after and len(before) == 4
+    assert not any("generation" in line for line in lines)
+    invocations = json.loads((report / "compare.json").read_text())["invocations"]
+    assert [entry["command"] for entry in invocations][-1] == "again"
+
+
+def test_other_settings_are_refused_naming_the_option(report, capsys):
+    changed = [*TINY[:-2], "--trials", "3", "--out", str(report)]
+    assert cli.main(["compare", *changed]) == cli.EXIT_USER_ERROR
+    assert "trials_per_neuron: saved 2, asked 3" in capsys.readouterr().err
+
+
+def test_an_unfinished_run_is_resumed_and_missing_from_the_report_until_done(tmp_path):
+    settings = CompareSettings(
+        seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
+        episode_steps=10, modes=("skeleton",),
+    )  # fmt: skip
+    comparison = Comparison(tmp_path, settings, nthread=1, log=lambda _: None)
+    # a run stopped after its first generation, as a Ctrl-C would leave it
+    folder = comparison.run_folder("skeleton", 1)
+    stopped = EvolutionRun.create(
+        folder, default_spec("skeleton", settings), settings.run_settings("skeleton", 1),
+        nthread=1,
+    )  # fmt: skip
+    stopped.run(max_generations=1)
+    first_generation = dict(stopped.history[0])
+    comparison.folder.mkdir(exist_ok=True)
+    comparison._record_invocation()
+    partial = comparison.write_report()
+    assert partial.missing == ["skeleton-seed1"] and partial.rows == []
+    assert "Not finished yet (1):** skeleton-seed1" in (tmp_path / "summary.md").read_text()
+    report = comparison.run()
+    assert report.missing == [] and len(report.rows) == 1
+    history = json.loads((folder / "checkpoint.json").read_text())["history"]
+    assert len(history) == 2
+    first_generation.pop("seconds")
+    assert {k: v for k, v in history[0].items() if k != "seconds"} == first_generation
+
+
+def test_settings_esp_cannot_run_are_a_clear_error(tmp_path):
+    settings = CompareSettings(seeds=(1,), generations=1, subpop_size=3, modes=("muscle",))
+    with pytest.raises(CompareError, match="subpop_size must be at least 4"):
+        Comparison(tmp_path, settings, nthread=1, log=lambda _: None).run()
+
+
+def test_plots_without_matplotlib_name_the_install_command(tmp_path, monkeypatch):
+    from frog_addon import compare
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(CompareError, match="pip install matplotlib"):
+        compare.plot_fitness_curves({}, tmp_path / "x.png")
