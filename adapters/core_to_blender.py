@@ -323,12 +323,13 @@ def fill_fcurve(fcurves, data_path, index, frames, values):
     curve = fcurves.new(data_path, index=index)
     points = curve.keyframe_points
     points.add(len(frames))
-    coordinates = [0.0] * (2 * len(frames))
+    # keyframe co is stored as single precision: hand over a matching buffer
+    coordinates = np.empty(2 * len(frames), dtype=np.float32)
     coordinates[0::2] = frames
     coordinates[1::2] = values
     points.foreach_set("co", coordinates)
-    points.foreach_set("interpolation", [LINEAR] * len(frames))
-    curve.update()
+    points.foreach_set("interpolation", np.full(len(frames), LINEAR, dtype=np.int32))
+    # no curve.update(): the keys arrive sorted and linear, with no handles to fit
     return curve
 
 
@@ -354,10 +355,45 @@ def sample(times_source, values, times):
     return np.stack(columns, axis=1).reshape((len(times),) + values.shape[1:])
 
 
-def _body_frame(position_m, quaternion, scale):
-    return mathutils.Matrix.LocRotScale(
-        mathutils.Vector(position_m) / scale, mathutils.Quaternion(quaternion), None
-    )
+def quaternion_product(a, b):
+    """Hamilton products of (..., 4) wxyz quaternions, vectorised."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack([
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ], axis=-1)
+
+
+def rotate_vector(q, v):
+    """v (3,) rotated by each of the (F, 4) unit quaternions q."""
+    w, xyz = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(xyz, v)
+    return v + w * t + np.cross(xyz, t)
+
+
+def object_motion(body, rest, positions_m, quaternions, scale):
+    """The object's location (scene units) and rotation at every frame: the
+    body's rigid motion from its modelled frame, applied to the object's
+    modelled transform (so a mesh whose box is off its origin moves right).
+    Quaternions keep the sign nearest the previous frame's, so that
+    interpolating between keys never spins the long way round."""
+    rest_location, rest_rotation, _ = rest.decompose()
+    q_body = np.asarray(body.quaternion, float)
+    q_body /= np.linalg.norm(q_body)
+    q_inverse = q_body * np.array([1.0, -1.0, -1.0, -1.0])
+    offset = np.asarray(rest_location, float) * scale - np.asarray(body.position_m, float)
+    offset_in_body = rotate_vector(q_inverse[None], offset)[0]
+    q = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+    locations = (positions_m + rotate_vector(q, offset_in_body)) / scale
+    relative = quaternion_product(q, q_inverse[None])
+    rotations = quaternion_product(relative, np.asarray(rest_rotation, float)[None])
+    same_side = np.sign(np.sum(rotations[1:] * rotations[:-1], axis=1))
+    same_side[same_side == 0] = 1.0
+    flips = np.concatenate([[1.0], np.cumprod(same_side)])
+    return locations, rotations * flips[:, None]
 
 
 def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
@@ -365,6 +401,19 @@ def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
     same names (location and rotation quaternion, one key per frame), muscle
     activations as a keyed property and colour, and the head's path as a
     curve. Baking again replaces the previous bake. Returns a summary."""
+    steps = bake_steps(context, trajectory, run_spec, fps_mode)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return done.value
+
+
+def bake_steps(context, trajectory, run_spec, fps_mode="SET_60"):
+    """`bake_trajectory` one object at a time: a generator that yields after
+    each object and returns the summary, so that a UI timer can bake a live
+    preview in slices without freezing the interface. Everything is checked
+    before the first object changes."""
     scene = context.scene
     scale = metres_per_unit(scene)
     bodies = {b.name: b for b in run_spec.bodies}
@@ -384,27 +433,16 @@ def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
         rest = rest_matrix(obj)
         if obj.get("frog_rest_matrix") is None:
             obj["frog_rest_matrix"] = [x for row in rest for x in row]
-        body = bodies[obj.name]
-        reference = _body_frame(body.position_m, body.quaternion, scale)
-        to_object = reference.inverted() @ rest
-        locations, rotations = [], []
-        previous = None
-        for position, quaternion in zip(positions[:, index], quaternions[:, index], strict=False):
-            q = mathutils.Quaternion(quaternion).normalized()
-            matrix = _body_frame(position, q, scale) @ to_object
-            location, rotation, _ = matrix.decompose()
-            if previous is not None and previous.dot(rotation) < 0:
-                rotation.negate()  # the nearer of q and -q: no spin between keys
-            previous = rotation
-            locations.append(location)
-            rotations.append(rotation)
+        locations, rotations = object_motion(
+            bodies[obj.name], rest, positions[:, index], quaternions[:, index], scale
+        )
         obj.rotation_mode = "QUATERNION"
         fcurves = object_fcurves(obj, BAKE_PREFIX + obj.name)
         for axis in range(3):
-            fill_fcurve(fcurves, "location", axis, frames, [v[axis] for v in locations])
+            fill_fcurve(fcurves, "location", axis, frames, locations[:, axis])
         for axis in range(4):
-            fill_fcurve(fcurves, "rotation_quaternion", axis, frames,
-                        [q[axis] for q in rotations])
+            fill_fcurve(fcurves, "rotation_quaternion", axis, frames, rotations[:, axis])
+        yield obj.name
     baked_muscles = 0
     if trajectory.mode == "muscle":
         activations = sample(source_times, trajectory.control, times)
@@ -422,9 +460,9 @@ def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
                     rest_colour[channel] + (active_colour[channel] - rest_colour[channel]) * a
                     for a in values])
             baked_muscles += 1
+            yield obj.name
     head_path = build_head_path(context, trajectory, scale)
     scene.frame_end = int(frames[-1])
-    scene.frame_set(scene.frame_current)
     return {
         "bodies": len(targets),
         "muscles": baked_muscles,

@@ -32,6 +32,8 @@ from ..frog_addon.validation import validate
 
 TIMER_INTERVAL_S = 0.05
 BACKGROUND_POLL_S = 0.01
+# Main-thread time one pump may spend baking a preview before it yields.
+BAKE_SLICE_S = 0.01
 
 
 def runs_root(context) -> Path:
@@ -58,6 +60,7 @@ class EvolutionSession:
         self.fps_mode = fps_mode
         self.previews = concurrent.futures.ThreadPoolExecutor(1, "frog preview")
         self.preview = None
+        self.baking = None
         self.final_preview_wanted = False
         self.last_pump = None
         self.longest_stall_s = 0.0
@@ -91,13 +94,16 @@ class EvolutionSession:
             progress.resumable = finished_event.kind == "cancelled"
             if finished_event.kind == "finished":
                 self.final_preview_wanted = True
-        if self.preview is not None and self.preview.done():
-            self.bake_preview()
-        if self.final_preview_wanted and self.preview is None:
+        if self.baking is not None:
+            self.bake_slice()
+        elif self.preview is not None and self.preview.done():
+            self.start_baking()
+        if self.final_preview_wanted and self.preview is None and self.baking is None:
             self.final_preview_wanted = False
             self.request_preview()
         running = self.run.poll().state == "running"
-        self.done = not running and self.preview is None and not self.final_preview_wanted
+        self.done = (not running and self.preview is None and self.baking is None
+                     and not self.final_preview_wanted)
         self.tag_redraw()
         return not self.done
 
@@ -139,16 +145,32 @@ class EvolutionSession:
 
         self.preview = self.previews.submit(replay_and_save)
 
-    def bake_preview(self):
+    def start_baking(self):
         future, self.preview = self.preview, None
         scene = bpy.data.scenes.get(self.scene_name)
         try:
             trajectory = future.result()
-            if scene is not None:
-                with bpy.context.temp_override(scene=scene):
-                    core_to_blender.bake_trajectory(bpy.context, trajectory, self.run.spec,
-                                                    self.fps_mode)
-        except (core_to_blender.BakeError, OSError) as error:
+        except OSError as error:
+            bpy.context.window_manager.frog_progress.message = f"preview not saved: {error}"
+            return
+        if scene is not None:
+            with bpy.context.temp_override(scene=scene):
+                self.baking = (scene, core_to_blender.bake_steps(
+                    bpy.context, trajectory, self.run.spec, self.fps_mode))
+            self.bake_slice()
+
+    def bake_slice(self):
+        """Bake objects of the preview until BAKE_SLICE_S has passed."""
+        scene, steps = self.baking
+        started = time.perf_counter()
+        try:
+            with bpy.context.temp_override(scene=scene):
+                while time.perf_counter() - started < BAKE_SLICE_S:
+                    next(steps)
+        except StopIteration:
+            self.baking = None
+        except core_to_blender.BakeError as error:
+            self.baking = None
             bpy.context.window_manager.frog_progress.message = f"preview not baked: {error}"
 
     def cancel(self, wait=True):
