@@ -13,8 +13,9 @@ bpy module (Blender 4.5 or 5.3, background mode).
 2. UI stall: a paper-sized evolution (100 networks a generation, 200 steps)
    runs in its worker thread while the main thread does what Blender's timer
    would: every 50 ms it calls the session's pump() (draining events, updating
-   the panel, baking a preview every generation, in slices of about 10 ms). The stall is how late each
-   pump comes, beyond the 50 ms asked for; longest and median are printed.
+   the panel, baking a preview every generation in slices of about 10 ms).
+   The stall is how late each pump comes beyond the 50 ms asked for, or how
+   long one takes; longest and median are printed.
    Target: longest < 50 ms.
 
 Medians over --repeats; the machine is shared and noisy. Ratios print last.

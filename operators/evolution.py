@@ -63,6 +63,8 @@ class EvolutionSession:
         self.baking = None
         self.final_preview_wanted = False
         self.last_pump = None
+        # how often pump() is meant to be called: its lateness is the stall
+        self.interval_s = BACKGROUND_POLL_S if bpy.app.background else TIMER_INTERVAL_S
         self.longest_stall_s = 0.0
         self.done = False
         self.log = []
@@ -75,8 +77,8 @@ class EvolutionSession:
         True while there is more to do."""
         now = time.perf_counter()
         if self.last_pump is not None:
-            expected = TIMER_INTERVAL_S if not bpy.app.background else BACKGROUND_POLL_S
-            self.longest_stall_s = max(self.longest_stall_s, now - self.last_pump - expected)
+            late = now - self.last_pump - self.interval_s
+            self.longest_stall_s = max(self.longest_stall_s, late)
         self.last_pump = now
         progress = bpy.context.window_manager.frog_progress
         finished_event = None
@@ -89,6 +91,7 @@ class EvolutionSession:
                 self.request_preview()
             if event.kind in ("finished", "cancelled", "failed"):
                 finished_event = event
+        self.longest_stall_s = max(self.longest_stall_s, time.perf_counter() - now)
         progress.longest_stall_ms = self.longest_stall_s * 1000.0
         if finished_event is not None:
             progress.resumable = finished_event.kind == "cancelled"
@@ -450,6 +453,7 @@ def render_animation(context, options):
         "resolution_x": render.resolution_x, "resolution_y": render.resolution_y,
         "resolution_percentage": render.resolution_percentage,
         "frame_step": scene.frame_step, "camera": scene.camera,
+        "fps": render.fps, "fps_base": render.fps_base,
         "file_format": render.image_settings.file_format,
         # Blender 5 picks image or video output first (media_type), then the format
         "media_type": getattr(render.image_settings, "media_type", None),
@@ -466,6 +470,8 @@ def render_animation(context, options):
     if options.output == "VIDEO":
         Path(target).parent.mkdir(parents=True, exist_ok=True)
         set_output_format(render.image_settings, "VIDEO", "FFMPEG")
+        # every frame_step-th frame: a video at fps / frame_step keeps real time
+        render.fps_base = render.fps_base * options.frame_step
         render.ffmpeg.format = "MPEG4"
         render.ffmpeg.codec = "H264"
         render.filepath = target
@@ -481,7 +487,7 @@ def render_animation(context, options):
             written = target
     finally:
         for key in ("engine", "filepath", "resolution_x", "resolution_y",
-                    "resolution_percentage"):
+                    "resolution_percentage", "fps", "fps_base"):
             setattr(render, key, saved[key])
         set_output_format(render.image_settings, saved["media_type"], saved["file_format"])
         scene.frame_step = saved["frame_step"]

@@ -1,79 +1,154 @@
-"""`make demo`: the smallest real run of the pipeline that exists so far.
+"""`make demo`: the whole pipeline, headless, in Blender as a Python module.
 
-    .venv-bpy45/bin/python tools/demo.py [--out out/demo]
+    .venv-bpy45/bin/python tools/demo.py [--out out/demo] [--generations 20] [--mode muscle]
 
-Exports the paper's frog in both control modes with the core's command line
-(``python -m frog_addon export --preset paper --mode M -o out/demo/frog_M.xml``),
-then loads each MJCF file back with MuJoCo, lets the frog stand for one
-episode (3.33 s, no control) from its initial keyframe and prints a summary.
-Later issues grow this into author -> evolve -> bake -> render.
+1. builds the paper's frog as editable objects (`frog.create_paper_frog`),
+   exports its MJCF (`frog.export_mjcf`), saves the .blend;
+2. evolves it with ESP (`frog.evolve_start`; the paper's Table 2 settings but
+   a short budget of generations), with a progress bar;
+3. bakes the best frog into keyframes (`frog.bake`), with the head's path as
+   a curve, and saves the .blend again;
+4. renders a preview video with Workbench (`frog.render_animation`) and
+   plots the head's trajectory, side view, like the paper's Fig. 3;
+5. prints the folder holding the outputs.
+
+The add-on is loaded from this checkout the way the Blender tests load it
+(tests/blender/blender_harness.py), and registered as an extension would be.
 """
 
 import argparse
-import subprocess
+import importlib
+import os
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-MODES = ("muscle", "skeleton")
-EPISODE_S = 200 / 60  # the paper: 200 control steps of 1/60 s
+sys.path.insert(0, str(ROOT / "tests" / "blender"))
 
 
-def export(mode, path):
-    command = [sys.executable, "-m", "frog_addon", "export", "--preset", "paper",
-               "--mode", mode, "-o", str(path)]
-    print("$ python", " ".join(command[1:]), flush=True)
-    subprocess.run(command, cwd=ROOT, check=True)
+def plot_head_trajectory(trajectory, path, title):
+    import matplotlib
 
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
-def stand_for_one_episode(path):
-    import mujoco
-    import numpy as np
-
-    model = mujoco.MjModel.from_xml_path(str(path))
-    data = mujoco.MjData(model)
-    if model.nkey:
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-    mujoco.mj_forward(model, data)
-    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
-    if not free:
-        raise SystemExit(f"demo: {path.name} has no free root joint")
-    root_z = model.jnt_qposadr[free[0]] + 2  # a free joint's qpos: x y z, then a quaternion
-    start_height = float(data.qpos[root_z])
-    steps = round(EPISODE_S / model.opt.timestep)
-    began = time.perf_counter()
-    mujoco.mj_step(model, data, nstep=steps)
-    wall_s = time.perf_counter() - began
-    if not np.all(np.isfinite(data.qpos)):
-        raise SystemExit(f"demo: {path.name}: the simulation diverged")
-    return model, start_height, float(data.qpos[root_z]), steps, wall_s
+    head = trajectory.head_position_m
+    light = trajectory.light_position_m
+    figure, axes = plt.subplots(figsize=(8, 3.2), dpi=120)
+    axes.plot(head[:, 0], head[:, 2], color="tab:green", lw=1.8, label="head")
+    axes.plot(head[0, 0], head[0, 2], "o", color="tab:green", label="start")
+    axes.set_xlabel("forward, towards the light (m)")
+    axes.set_ylabel("height (m)")
+    axes.set_title(title)
+    axes.axhline(0.0, color="0.5", lw=0.8)
+    axes.annotate(f"light at x = {light[0]:.1f} m", xy=(0.99, 0.92), xycoords="axes fraction",
+                  ha="right", color="tab:orange")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.legend(loc="upper left")
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "demo")
+    parser.add_argument("--generations", type=int, default=10,
+                        help="ESP generations (the paper: 100; the demo's default is short)")
+    parser.add_argument("--mode", choices=("muscle", "skeleton"), default="muscle")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--resolution", type=int, nargs=2, default=(480, 270))
+    parser.add_argument("--frame-step", type=int, default=2,
+                        help="render every this many frames (the video keeps real time)")
     args = parser.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
 
-    rows = []
-    for mode in MODES:
-        path = args.out / f"frog_{mode}.xml"
-        export(mode, path)
-        model, z0, z1, steps, wall_s = stand_for_one_episode(path)
-        rows.append((mode, path, model, z0, z1, steps, wall_s))
+    import bpy
+    from blender_harness import load_addon
+    from tqdm import tqdm
 
-    import mujoco
+    addon = load_addon()
+    addon.register()
+    evolution_module = addon.operators.evolution
+    trajectory_module = importlib.import_module(f"{addon.__name__}.frog_addon.trajectory")
 
-    print(f"\nSummary (MuJoCo {mujoco.__version__}, the paper's frog):")
-    print(f"{'mode':9} {'bodies':>6} {'hinges':>6} {'tendons':>7} {'actuators':>9} "
-          f"{'root z start->end (m)':>22} {'sim steps/s':>11}  file")
-    for mode, path, model, z0, z1, steps, wall_s in rows:
-        hinges = int((model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE).sum())
-        print(f"{mode:9} {model.nbody - 1:6d} {hinges:6d} {model.ntendon:7d} {model.nu:9d} "
-              f"{z0:10.3f} -> {z1:7.3f}   {steps / wall_s:11.0f}  "
-              f"{path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
-    print(f"\nEach model stood for one episode ({EPISODE_S:.2f} s) with no control.")
+    print(f"demo: Blender {bpy.app.version_string} (bpy module), {os.cpu_count()} cores,"
+          f" output in {out}", flush=True)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    scene.frog_jump.control_mode = args.mode
+    bpy.ops.frog.create_paper_frog()
+    bpy.ops.frog.export_mjcf(filepath=str(out / f"paper_frog_{args.mode}.xml"))
+    blend = out / "frog.blend"
+    run_name = f"{args.mode}-seed{args.seed}-{args.generations}gen"
+    run_folder = out / "frog_frog_runs" / run_name
+    if run_folder.exists():
+        import shutil
+
+        shutil.rmtree(run_folder)  # the demo's own earlier output: start afresh
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+
+    evolution = scene.frog_jump.evolution
+    evolution.generations = args.generations
+    evolution.seed = args.seed
+    evolution.preview_every = 0
+    bpy.ops.frog.evolve_start(name=run_name, wait=False)
+    session = evolution_module.SESSIONS.active
+    session.interval_s = 0.05  # this loop pumps every 50 ms, as Blender's timer would
+    progress = bpy.context.window_manager.frog_progress
+    with tqdm(total=args.generations, unit="gen", desc=f"evolving ({args.mode})") as bar:
+        while session.pump():
+            if progress.generation > bar.n:
+                bar.update(progress.generation - bar.n)
+                bar.set_postfix_str(f"best {progress.best_fitness:.1f} m,"
+                                    f" {progress.evaluations_per_s:.0f} evals/s")
+            time.sleep(0.05)
+        bar.update(progress.generation - bar.n)
+    evolution_module.SESSIONS.active = None
+    status = session.run.poll()
+    if status.state != "finished":
+        raise SystemExit(f"demo: the evolution ended {status.state}: {status.error}")
+
+    bpy.ops.frog.bake()  # already baked by the run's final preview: this re-bake is a no-op
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+
+    trajectory = trajectory_module.load_trajectory(session.run.folder)
+    plot = out / "head_trajectory.png"
+    plot_head_trajectory(
+        trajectory, plot,
+        f"best {args.mode} frog after {args.generations} generations:"
+        f" fitness {trajectory.fitness:.1f} m (lower is better)",
+    )
+    print("demo: rendering the preview video (Workbench)...", flush=True)
+    video_stem = out / "jump"
+    for old in out.glob("jump*.mp4"):
+        old.unlink()
+    bpy.ops.frog.render_animation(filepath=str(video_stem), output="VIDEO",
+                                  resolution_x=args.resolution[0],
+                                  resolution_y=args.resolution[1], frame_step=args.frame_step)
+    videos = sorted(out.glob("jump*.mp4"))
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    longest_stall_ms = progress.longest_stall_ms
+    addon.unregister()
+
+    head = trajectory.head_position_m
+    print(f"\ndemo: done in {time.perf_counter() - started:.0f} s")
+    standing_still = (trajectory.n_frames - 1) * float(
+        ((trajectory.light_position_m - head[0]) ** 2).sum() ** 0.5)
+    print(f"  best fitness      {trajectory.fitness:.1f} m (summed head-to-light distance over"
+          f" {trajectory.n_frames - 1} steps; standing still scores {standing_still:.1f})")
+    print(f"  head moved        {head[-1, 0] - head[0, 0]:+.3f} m towards the light,"
+          f" highest {head[:, 2].max():.3f} m")
+    print(f"  evaluations       {status.evaluations} in {status.generation} generations,"
+          f" longest UI stall {longest_stall_ms:.0f} ms")
+    print(f"  .blend            {blend}")
+    print(f"  run folder        {session.run.folder}")
+    print(f"  video             {videos[-1] if videos else '(none)'}")
+    print(f"  head trajectory   {plot}")
+    print(f"\noutputs in {out}")
     return 0
 
 
