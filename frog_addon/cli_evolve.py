@@ -4,6 +4,7 @@
     python -m frog_addon evolve --preset paper --mode muscle --generations 100 --seed 1 --out runs/x
     python -m frog_addon evolve --resume runs/x          # continue a cancelled run
     python -m frog_addon replay runs/x                   # best network -> trajectory.json/.npz
+    python -m frog_addon evolve ... --backend ray --address auto   # on a Ray cluster (docs/ray.md)
 
 `evolve` shows a progress bar (tqdm when installed), checkpoints every
 generation into the run folder, and at the end replays the best network into
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import queue
 import sys
 import time
@@ -55,6 +57,7 @@ def add_subcommands(commands) -> None:
     )
     evolve.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
     evolve.add_argument("--no-replay", action="store_true", help="skip the final replay")
+    add_backend_arguments(evolve)
     evolve.set_defaults(handler=_evolve)
 
     replay = commands.add_parser("replay", help="replay a run's best network into its folder")
@@ -63,12 +66,75 @@ def add_subcommands(commands) -> None:
     replay.set_defaults(handler=_replay)
 
 
+def add_backend_arguments(parser) -> None:
+    """--backend local|ray and the Ray options (also used by `compare`)."""
+    parser.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where the networks are simulated: this machine (default) or a Ray cluster "
+        "(docs/ray.md); never changes results",
+    )
+    parser.add_argument(
+        "--address",
+        help="with --backend ray: auto (a cluster started on this machine; the default), "
+        "host:port (the head, from a cluster node), ray://host:10001 (Ray Client) or local "
+        "(a private Ray on this machine)",
+    )
+    parser.add_argument(
+        "--chunk-size", type=int, help="with --backend ray: networks per actor call "
+        "(default: one chunk per actor)"
+    )
+    parser.add_argument(
+        "--actors", type=int, help="with --backend ray: evaluation actors (default: one per CPU)"
+    )
+    parser.add_argument(
+        "--ray-timeout",
+        type=float,
+        help="with --backend ray: seconds without any live actor before the cluster counts "
+        "as lost (default 30; below 60, when Ray itself ends the process)",
+    )
+
+
+def backend_from_arguments(arguments):
+    """None (the local backend) or a connected ray_backend.RayBackend."""
+    ray_options = {
+        "--address": arguments.address,
+        "--chunk-size": arguments.chunk_size,
+        "--actors": arguments.actors,
+        "--ray-timeout": arguments.ray_timeout,
+    }
+    if arguments.backend == "local":
+        given = [name for name, value in ray_options.items() if value is not None]
+        if given:
+            raise UserError(f"{', '.join(given)} only apply to --backend ray")
+        return None
+    # imported here: `import ray` takes a second, and only this backend needs it
+    from .ray_backend import RayBackend, RayBackendError, connect
+
+    try:
+        backend = RayBackend(
+            address=arguments.address or "auto",
+            chunk_size=arguments.chunk_size,
+            actors=arguments.actors,
+            **({} if arguments.ray_timeout is None else
+               {"actor_start_timeout_s": arguments.ray_timeout}),
+        )
+        connect(backend.address)
+    except (RayBackendError, ValueError) as error:
+        raise UserError(str(error)) from None
+    return backend
+
+
 def _open_run(arguments) -> EvolutionRun:
     if arguments.resume is not None:
         if arguments.out is not None or arguments.preset or arguments.spec:
             raise UserError("--resume RUN continues a run: leave out --out, --preset and --spec")
         return EvolutionRun.resume(
-            arguments.resume, generations=arguments.generations, nthread=arguments.threads
+            arguments.resume,
+            generations=arguments.generations,
+            nthread=arguments.threads,
+            backend=backend_from_arguments(arguments),
         )
     if arguments.out is None:
         raise UserError("give --out FOLDER for a new run (or --resume FOLDER)")
@@ -89,7 +155,10 @@ def _open_run(arguments) -> EvolutionRun:
         )
     except ValueError as error:
         raise UserError(str(error)) from None
-    return EvolutionRun.create(arguments.out, spec, settings, nthread=arguments.threads)
+    return EvolutionRun.create(
+        arguments.out, spec, settings, nthread=arguments.threads,
+        backend=backend_from_arguments(arguments),
+    )
 
 
 class _Progress:
@@ -134,7 +203,7 @@ def _evolve(arguments) -> int:
         f"{'symmetric' if settings.symmetric else 'asymmetric'} I/O, network "
         f"{run.shape.n_inputs}-{run.shape.n_hidden}-{run.shape.n_outputs}, "
         f"{run.esp.settings.networks_per_generation} networks per generation, "
-        f"{run.evaluator.nthread} threads, generation {run.esp.generation}/{settings.generations}"
+        f"{run.evaluator.description}, generation {run.esp.generation}/{settings.generations}"
     )
     started = time.perf_counter()
     progress = _Progress(run)
@@ -159,7 +228,18 @@ def _evolve(arguments) -> int:
     run.join()
     progress.close()
     if final.kind == "failed":
-        print(f"error: the run failed: {final.message}", file=sys.stderr)
+        print(
+            f"error: the run failed: {final.message}\nThe run folder keeps the last complete "
+            f"generation ({run.esp.generation}); continue it with `python -m frog_addon evolve "
+            f"--resume {run.folder}` (add --backend ray --address ... for a cluster)",
+            file=sys.stderr,
+        )
+        if getattr(run.evaluator, "cluster_lost", False):
+            # Ray's exit handler would wait 60 s for the lost head, then end
+            # the process itself; the checkpoint is already on disk.
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(1)
         return 1
     diverged = sum(entry["n_diverged"] for entry in run.history)
     print(

@@ -154,6 +154,15 @@ def default_thread_count() -> int:
         return os.cpu_count() or 1
 
 
+@dataclass(frozen=True)
+class LocalBackend:
+    """Evaluation on this machine's cores (the default); ray_backend.RayBackend is
+    the other backend. EvolutionRun asks a backend for its evaluator."""
+
+    def make_evaluator(self, spec, compiled: CompiledFrog, symmetric: bool, nthread: int):
+        return BatchEvaluator(compiled, symmetric, nthread)
+
+
 class BatchEvaluator:
     """Evaluates generations of networks for one compiled frog (see module docstring)."""
 
@@ -164,6 +173,10 @@ class BatchEvaluator:
         self.io = ControlIO.of(compiled.layout, symmetric)
         self.nthread = nthread if nthread > 0 else default_thread_count()
         self._batch: mujoco_batch.Batch | None = None
+
+    @property
+    def description(self) -> str:
+        return f"{self.nthread} threads"
 
     def network_shape(self, n_hidden: int) -> NetworkShape:
         return self.io.network_shape(n_hidden)

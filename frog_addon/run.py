@@ -229,15 +229,19 @@ class EvolutionRun:
         checkpoint: _Checkpoint | None,
         nthread: int = 0,
         callback: Callable[[ProgressEvent], None] | None = None,
+        backend=None,
     ):
-        from .evaluation import BatchEvaluator
+        from .evaluation import LocalBackend
         from .mjcf import build_model
 
         self.folder = Path(folder)
         self.spec = spec
         self.settings = settings
         self.compiled = build_model(spec, settings.mode)
-        self.evaluator = BatchEvaluator(self.compiled, settings.symmetric, nthread)
+        # The backend (evaluation.LocalBackend or ray_backend.RayBackend) only
+        # changes where the networks run, never the results: it is not saved.
+        backend = LocalBackend() if backend is None else backend
+        self.evaluator = backend.make_evaluator(spec, self.compiled, settings.symmetric, nthread)
         self.shape = self.evaluator.network_shape(settings.n_hidden)
         if checkpoint is None:
             esp = Esp(settings.esp_settings(self.shape.genome_length), seed=settings.seed)

@@ -1,0 +1,321 @@
+"""The Ray backend on a loopback cluster: same fitnesses as the local backend,
+an actor killed mid-generation, a cluster that goes away, the command line.
+
+One cluster (`ray start --head` on 127.0.0.1, 2 CPUs) serves the module; the
+last test, the lost cluster, kills it. Each cluster runs in its own
+process group, which is killed at the end (never `ray stop`, which would stop
+every Ray on the machine). The test clusters run without token authentication
+(RAY_AUTH_MODE=disabled): Ray reads the mode when it is imported, which in
+this process happens at collection, and they listen on loopback only.
+The tests need Ray for this Python; without it they are skipped, saying so.
+"""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frog_addon import mjcf, presets
+from frog_addon.evaluation import BatchEvaluator
+from frog_addon.model import save_spec
+from frog_addon.ray_backend import RayBackend, chunk_bounds, connect
+from frog_addon.run import CHECKPOINT_FILE, EvolutionRun, RunSettings
+
+try:
+    import ray
+except ImportError:
+    ray = None
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+needs_ray = pytest.mark.skipif(
+    ray is None,
+    reason=f"ray is not installed for this Python ({sys.version.split()[0]}, {sys.executable}): "
+    "the project installs it in .venv-bpy45 only (requirements/bpy45.txt); "
+    "`pip install 'ray[client]==2.60.0'` runs these tests here",
+)
+# Where the requirements pin Ray, a missing Ray is a broken set-up, not a skip.
+RAY_PINNED_HERE = Path(sys.prefix).name == ".venv-bpy45"
+SMALL = RunSettings(
+    mode="skeleton",
+    n_hidden=4,
+    generations=3,
+    seed=5,
+    subpop_size=4,
+    trials_per_neuron=3,
+    stagnation_generations=2,
+)
+
+
+def short_frog(steps=30):
+    spec = presets.paper_frog()
+    spec.environment.episode_steps = steps
+    return spec
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+class LoopbackCluster:
+    """`ray start --head --block` on 127.0.0.1 in its own process group."""
+
+    def __init__(self, temp_dir: Path):
+        self.port = free_port()
+        self.address = f"127.0.0.1:{self.port}"
+        self.env = dict(os.environ, RAY_AUTH_MODE="disabled")
+        ray_cli = Path(sys.executable).parent / "ray"
+        self.process = subprocess.Popen(
+            [str(ray_cli), "start", "--head", "--block", "--port", str(self.port),
+             "--node-ip-address", "127.0.0.1", "--num-cpus", "2",
+             "--ray-client-server-port", str(free_port()), "--include-dashboard", "false",
+             "--disable-usage-stats", "--temp-dir", str(temp_dir)],
+            env=self.env, start_new_session=True, text=True,
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        )
+        lines = []
+        for line in self.process.stdout:
+            lines.append(line)
+            if "Ray runtime started" in line:
+                break
+        else:
+            self.kill()
+            pytest.fail("`ray start --head` did not start:\n" + "".join(lines))
+
+    def kill(self) -> None:
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGKILL)
+        self.process.wait()
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    if ray is None:
+        pytest.skip(needs_ray.kwargs["reason"])
+    cluster = LoopbackCluster(tmp_path_factory.mktemp("ray"))
+    try:
+        connect(cluster.address)
+        yield cluster
+    finally:
+        ray.shutdown()
+        cluster.kill()
+
+
+@pytest.fixture(scope="module")
+def frog():
+    spec = short_frog()
+    return spec, mjcf.build_model(spec, "skeleton")
+
+
+def random_genomes(evaluator, n, n_hidden=4, seed=1):
+    shape = evaluator.network_shape(n_hidden)
+    return np.random.default_rng(seed).uniform(-6, 6, (n, n_hidden, shape.genome_length))
+
+
+def assert_same_result(a, b):
+    np.testing.assert_array_equal(a.fitness, b.fitness)
+    np.testing.assert_array_equal(a.diverged, b.diverged)
+    assert a.messages == b.messages
+    assert a.control_steps == b.control_steps
+
+
+def test_ray_is_installed_where_the_requirements_pin_it():
+    if not RAY_PINNED_HERE:
+        pytest.skip(f"{sys.prefix} is not .venv-bpy45, whose requirements pin ray")
+    assert ray is not None, "requirements/bpy45.txt pins ray: run `make setup`"
+    assert ray.__version__ == "2.60.0"
+
+
+def test_chunk_bounds_cover_every_network_once():
+    assert chunk_bounds(10, 4) == [(0, 4), (4, 8), (8, 10)]
+    assert chunk_bounds(3, 5) == [(0, 3)]
+    with pytest.raises(ValueError, match="chunk_size"):
+        chunk_bounds(3, 0)
+
+
+def test_backend_refuses_a_timeout_ray_would_beat():
+    # Ray ends a driver cut off from the head for 60 s: we must notice first.
+    with pytest.raises(ValueError, match="actor_start_timeout_s"):
+        RayBackend(actor_start_timeout_s=60)
+
+
+def test_ray_options_need_the_ray_backend(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "frog_addon", "evolve", "--preset", "paper", "--out",
+         str(tmp_path / "x"), "--chunk-size", "10"],
+        cwd=REPO_ROOT, capture_output=True, text=True,
+    )
+    assert result.returncode == 2
+    assert "--chunk-size only apply to --backend ray" in result.stderr
+    assert not (tmp_path / "x").exists()
+
+
+@needs_ray
+def test_same_fitnesses_as_the_local_backend(cluster, frog):
+    spec, compiled = frog
+    local = BatchEvaluator(compiled, symmetric=True, nthread=2)
+    genomes = random_genomes(local, 10)
+    remote = RayBackend(cluster.address).make_evaluator(spec, compiled, True, 0)
+    try:
+        assert remote.n_actors == 2
+        for _ in range(2):  # the second generation reuses the actors and their batches
+            assert_same_result(remote.evaluate(genomes), local.evaluate(genomes))
+        assert remote.statistics.actors_started == 2
+        assert remote.statistics.chunks == 2 * 2  # one chunk per actor
+    finally:
+        remote.close()
+
+
+@needs_ray
+def test_an_actor_killed_mid_generation_has_its_chunk_rerun(cluster, frog):
+    spec, compiled = frog
+    local = BatchEvaluator(compiled, symmetric=True, nthread=2)
+    genomes = random_genomes(local, 11, seed=2)  # chunks 3, 3, 3, 2: the last one shorter
+    remote = RayBackend(cluster.address, chunk_size=3).make_evaluator(spec, compiled, True, 0)
+    remote.evaluate(genomes[:2])  # both actors started, so both get a chunk below
+    killed = []
+
+    def kill_one_actor_once():
+        # polled right after the first chunks went out to both actors
+        if not killed:
+            killed.append(remote.actor_handles()[0])
+            ray.kill(killed[0])
+        return False
+
+    try:
+        result = remote.evaluate(genomes, should_stop=kill_one_actor_once)
+        assert killed
+        assert remote.statistics.chunk_retries == 1
+        assert remote.statistics.actors_replaced == 1
+        assert_same_result(result, local.evaluate(genomes))
+    finally:
+        remote.close()
+
+
+@needs_ray
+def test_actors_on_other_software_are_refused(cluster, frog, monkeypatch):
+    import frog_addon.ray_backend as ray_backend
+    from frog_addon.ray_backend import RayBackendError
+
+    spec, compiled = frog
+    real = ray_backend.software_versions()
+    # the driver pretends to run another numpy; the actors report the real one
+    monkeypatch.setattr(ray_backend, "software_versions", lambda: {**real, "numpy": "0.0"})
+    remote = RayBackend(cluster.address).make_evaluator(spec, compiled, True, 0)
+    try:
+        with pytest.raises(RayBackendError, match="same requirements file on every node"):
+            remote.evaluate(random_genomes(remote, 2))
+    finally:
+        remote.close()
+
+
+def comparable(history):
+    return [{k: v for k, v in entry.items() if k != "seconds"} for entry in history]
+
+
+def assert_same_run(a, b):
+    assert comparable(a.history) == comparable(b.history)
+    meta_a, arrays_a = a.esp.state_dict()
+    meta_b, arrays_b = b.esp.state_dict()
+    assert meta_a == meta_b
+    for name in arrays_a:
+        np.testing.assert_array_equal(arrays_a[name], arrays_b[name])
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    run = EvolutionRun.create(tmp_path_factory.mktemp("local") / "run", short_frog(), SMALL,
+                              nthread=2)
+    assert run.run().state == "finished"
+    return run
+
+
+@needs_ray
+def test_evolution_on_ray_with_a_crashed_actor_equals_the_local_run(
+    cluster, tmp_path, local_run
+):
+    backend = RayBackend(cluster.address, chunk_size=3)
+    run = EvolutionRun.create(tmp_path / "run", short_frog(), SMALL, backend=backend)
+    evaluator, evaluate = run.evaluator, run.evaluator.evaluate
+    crashed = []
+
+    def evaluate_crashing_an_actor_in_generation_2(genomes, n_hidden=None, should_stop=None):
+        def crash_then_poll():
+            if run.esp.generation == 1 and not crashed:
+                pid = next(info["pid"] for info in evaluator.actor_info if info)
+                os.kill(pid, signal.SIGKILL)  # as a segfault or the OOM killer would
+                crashed.append(pid)
+            return should_stop()
+
+        return evaluate(genomes, n_hidden, should_stop=crash_then_poll)
+
+    run.evaluator.evaluate = evaluate_crashing_an_actor_in_generation_2
+    try:
+        assert run.run().state == "finished"
+    finally:
+        evaluator.close()
+    assert crashed and evaluator.statistics.chunk_retries >= 1
+    assert_same_run(run, local_run)
+
+
+def evolve_command(spec_path, out, *extra):
+    return [
+        sys.executable, "-m", "frog_addon", "evolve", "--spec", str(spec_path), "--mode",
+        "skeleton", "--hidden", "4", "--subpop-size", "4", "--trials", "3", "--stagnation", "2",
+        "--seed", "5", "--no-replay", "--out", str(out), *extra,
+    ]
+
+
+def read_checkpoint(folder):
+    document = json.loads((folder / CHECKPOINT_FILE).read_text())
+    with np.load(folder / document["arrays"], allow_pickle=False) as arrays:
+        return document, {name: arrays[name] for name in arrays.files}
+
+
+@needs_ray
+def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(cluster, tmp_path):
+    """The module's last test: it ends the module's cluster. The generations
+    evolved on Ray before the loss, then continued locally, equal a run that
+    never left this machine, bit for bit."""
+    ray.shutdown()  # this process lets go first: Ray would end it 60 s after the loss
+    spec_path = tmp_path / "frog.json"
+    save_spec(short_frog(), spec_path)
+    folder = tmp_path / "run"
+    evolve = subprocess.Popen(
+        evolve_command(spec_path, folder, "--generations", "1000", "--backend", "ray",
+                       "--address", cluster.address, "--chunk-size", "5", "--ray-timeout", "3"),
+        cwd=REPO_ROOT, env=cluster.env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and evolve.poll() is None:
+            if (folder / CHECKPOINT_FILE).exists() and read_checkpoint(folder)[0]["history"]:
+                break
+            time.sleep(0.05)
+        assert evolve.poll() is None, evolve.communicate()
+        cluster.kill()
+        stdout, stderr = evolve.communicate(timeout=50)
+    finally:
+        if evolve.poll() is None:
+            evolve.kill()
+    assert evolve.returncode == 1, stdout + stderr
+    assert "Ray backend (2 actors x 1 threads, chunks of 5 networks)" in stdout
+    assert "lost the Ray cluster" in stderr
+    assert f"--resume {folder}" in stderr
+    done = len(read_checkpoint(folder)[0]["history"])
+    assert done >= 1
+    settings = RunSettings(**{**SMALL.__dict__, "generations": done + 1})
+    resumed = EvolutionRun.resume(folder, generations=settings.generations, nthread=2)
+    assert resumed.run().state == "finished"
+    reference = EvolutionRun.create(tmp_path / "reference", short_frog(), settings, nthread=2)
+    reference.run()
+    assert_same_run(resumed, reference)
