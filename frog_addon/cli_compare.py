@@ -5,6 +5,7 @@ hooked into cli.py through `cli.COMMAND_MODULES`.
     python -m frog_addon compare --seeds 5 --out reports/x     # again: resumes
     python -m frog_addon compare --seeds 2 --generations 3 --subpop-size 4 --trials 2 \\
         --hidden 4 --episode-steps 30 --out reports/tiny       # a quick look
+    python -m frog_addon compare --seeds 5 --out reports/x --backend ray --address auto
 
 `--seeds N` means seeds 1..N (or `--seed-list 3,7`). One line per
 generation goes to stdout; the report is rewritten after every finished run.
@@ -42,6 +43,9 @@ def add_subcommands(commands) -> None:
         "--episode-steps", type=int, help="control steps per episode (default: the model's, 200)"
     )
     parser.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
+    from .cli_evolve import add_backend_arguments
+
+    add_backend_arguments(parser)
     parser.set_defaults(handler=_compare)
 
 
@@ -59,6 +63,7 @@ def _seeds(arguments) -> tuple[int, ...]:
 
 
 def _compare(arguments) -> int:
+    from .cli_evolve import backend_from_arguments
     from .compare import CompareError, CompareSettings, Comparison, command_line
 
     try:
@@ -77,6 +82,7 @@ def _compare(arguments) -> int:
             command=command_line(arguments.out, settings),
             nthread=arguments.threads,
             log=lambda text: print(text, flush=True),
+            backend=backend_from_arguments(arguments),
         )
         report = comparison.run()
     except CompareError as error:

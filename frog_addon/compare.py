@@ -179,11 +179,14 @@ class Comparison:
         nthread: int = 0,
         log=print,
         rule: JumpRule | None = None,
+        backend=None,
     ):
         self.folder = Path(folder)
         self.settings = settings
         self.command = command
         self.nthread = nthread
+        # where each run's generations are evaluated (run.py); never changes results
+        self.backend = backend
         self.log = log
         self.rule = JumpRule() if rule is None else rule
 
@@ -265,7 +268,9 @@ class Comparison:
     def _open(self, folder: Path, spec: FrogSpec, settings: RunSettings) -> EvolutionRun:
         if not (folder / "run.json").exists():
             try:
-                return EvolutionRun.create(folder, spec, settings, nthread=self.nthread)
+                return EvolutionRun.create(
+                    folder, spec, settings, nthread=self.nthread, backend=self.backend
+                )
             except ValueError as error:  # ESP's settings checks (e.g. subpopulation size)
                 raise CompareError(str(error)) from None
         try:
@@ -285,7 +290,10 @@ class Comparison:
             )
         try:
             return EvolutionRun.resume(
-                folder, generations=settings.generations, nthread=self.nthread
+                folder,
+                generations=settings.generations,
+                nthread=self.nthread,
+                backend=self.backend,
             )
         except RunFolderError as error:
             raise CompareError(str(error)) from None

@@ -281,6 +281,34 @@ def read_checkpoint(folder):
 
 
 @needs_ray
+def test_compare_on_ray_gives_the_local_comparison(cluster, tmp_path):
+    from frog_addon.compare import CompareSettings, Comparison
+
+    settings = CompareSettings(
+        seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
+        episode_steps=20,
+    )
+    quiet = lambda text: None  # noqa: E731
+    on_ray = Comparison(tmp_path / "ray", settings, log=quiet,
+                        backend=RayBackend(cluster.address, chunk_size=3))
+    local = Comparison(tmp_path / "local", settings, log=quiet, nthread=2)
+    rows_ray, rows_local = on_ray.run().rows, local.run().rows
+
+    def untimed(rows):
+        return [{k: v for k, v in vars(row).items() if k != "evolution_s"} for row in rows]
+
+    assert [row.mode for row in rows_ray] == ["skeleton", "muscle"]
+    assert untimed(rows_ray) == untimed(rows_local)
+    for mode in settings.modes:
+        document, arrays = read_checkpoint(on_ray.run_folder(mode, 1))
+        expected_document, expected_arrays = read_checkpoint(local.run_folder(mode, 1))
+        assert comparable(document["history"]) == comparable(expected_document["history"])
+        assert document["esp"] == expected_document["esp"]
+        for name in expected_arrays:
+            np.testing.assert_array_equal(arrays[name], expected_arrays[name])
+
+
+@needs_ray
 def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(cluster, tmp_path):
     """The module's last test: it ends the module's cluster. The generations
     evolved on Ray before the loss, then continued locally, equal a run that
