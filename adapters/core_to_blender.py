@@ -33,19 +33,19 @@ def point_name(muscle_name: str, index: int) -> str:
     return f"{muscle_name}:p{index}"
 
 
-def element_object_names(spec: FrogSpec) -> list[str]:
+def element_object_names(spec: FrogSpec, light_name="frog_light") -> list[str]:
     names = [b.name for b in spec.bodies] + [j.name for j in spec.joints]
     for muscle in spec.muscles:
         names.append(muscle.name)
         names += [point_name(muscle.name, i) for i in range(len(muscle.path))]
     names += [e.name for e in spec.eyes]
     if spec.light is not None:
-        names.append("frog_light")
+        names.append(light_name)
     return names
 
 
-def check_names_free(spec: FrogSpec) -> None:
-    taken = [name for name in element_object_names(spec) if name in bpy.data.objects]
+def check_names_free(spec: FrogSpec, light_name="frog_light") -> None:
+    taken = [name for name in element_object_names(spec, light_name) if name in bpy.data.objects]
     if taken:
         shown = ", ".join(taken[:5]) + (" ..." if len(taken) > 5 else "")
         raise NameTaken(
@@ -227,10 +227,10 @@ def write_eye(obj, eye, scale, objects):
     place(obj, world, objects.get(eye.body))
 
 
-def new_light(context, position_m, scale, collection=None):
-    lamp = bpy.data.lights.new("frog_light", "POINT")
+def new_light(context, position_m, scale, collection=None, name="frog_light"):
+    lamp = bpy.data.lights.new(name, "POINT")
     lamp.energy = 200.0
-    obj = bpy.data.objects.new("frog_light", lamp)
+    obj = bpy.data.objects.new(name, lamp)
     _link(context, obj, collection)
     obj.location = mathutils.Vector(position_m) / scale
     obj.frog.role = "LIGHT"
@@ -251,10 +251,10 @@ def write_environment(settings, spec: FrogSpec):
     settings.model_name = spec.name
 
 
-def build_frog(context, spec: FrogSpec, collection_name=None):
+def build_frog(context, spec: FrogSpec, collection_name=None, light_name="frog_light"):
     """Every element of `spec` as objects in a new collection of the scene.
     Raises NameTaken (creating nothing) if a name is in use."""
-    check_names_free(spec)
+    check_names_free(spec, light_name)
     scale = metres_per_unit(context.scene)
     collection = bpy.data.collections.new(collection_name or spec.name or "Frog")
     context.scene.collection.children.link(collection)
@@ -280,7 +280,8 @@ def build_frog(context, spec: FrogSpec, collection_name=None):
     for eye in spec.eyes:
         objects[eye.name] = ordered(new_eye(context, eye, scale, objects, collection))
     if spec.light is not None:
-        objects["frog_light"] = new_light(context, spec.light.position_m, scale, collection)
+        objects[light_name] = new_light(context, spec.light.position_m, scale, collection,
+                                        light_name)
     settings = context.scene.frog_jump
     write_environment(settings, spec)
     settings.head = objects.get(spec.head_body)
@@ -292,6 +293,7 @@ def build_frog(context, spec: FrogSpec, collection_name=None):
 
 BAKE_PREFIX = "frog_bake:"
 HEAD_PATH_NAME = "frog_head_path"
+HEAD_PATH_MARK = "frog_head_path"  # custom property marking a baked head path
 ACTIVATION_KEY = "frog_activation"
 LINEAR = 1  # index of LINEAR in Keyframe.interpolation's items (CONSTANT, LINEAR, BEZIER, ...)
 
@@ -396,12 +398,13 @@ def object_motion(body, rest, positions_m, quaternions, scale):
     return locations, rotations * flips[:, None]
 
 
-def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
+def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60",
+                    head_path_name=HEAD_PATH_NAME):
     """Keyframes for every body of `trajectory` on the scene's objects of the
     same names (location and rotation quaternion, one key per frame), muscle
     activations as a keyed property and colour, and the head's path as a
     curve. Baking again replaces the previous bake. Returns a summary."""
-    steps = bake_steps(context, trajectory, run_spec, fps_mode)
+    steps = bake_steps(context, trajectory, run_spec, fps_mode, head_path_name)
     while True:
         try:
             next(steps)
@@ -409,7 +412,7 @@ def bake_trajectory(context, trajectory, run_spec, fps_mode="SET_60"):
             return done.value
 
 
-def bake_steps(context, trajectory, run_spec, fps_mode="SET_60"):
+def bake_steps(context, trajectory, run_spec, fps_mode="SET_60", head_path_name=HEAD_PATH_NAME):
     """`bake_trajectory` one object at a time: a generator that yields after
     each object and returns the summary, so that a UI timer can bake a live
     preview in slices without freezing the interface. Everything is checked
@@ -461,7 +464,7 @@ def bake_steps(context, trajectory, run_spec, fps_mode="SET_60"):
                     for a in values])
             baked_muscles += 1
             yield obj.name
-    head_path = build_head_path(context, trajectory, scale)
+    head_path = build_head_path(context, trajectory, scale, head_path_name)
     scene.frame_end = int(frames[-1])
     return {
         "bodies": len(targets),
@@ -475,16 +478,21 @@ def muscle_base_colour(obj):
     return (0.9, 0.2, 0.15) if obj.frog.action == "AGONIST" else (0.2, 0.4, 0.95)
 
 
-def build_head_path(context, trajectory, scale):
+def head_paths(scene):
+    """The scene's baked head paths (objects marked as such)."""
+    return [obj for obj in scene.objects if obj.get(HEAD_PATH_MARK)]
+
+
+def build_head_path(context, trajectory, scale, name=HEAD_PATH_NAME):
     """The head's path as a poly curve (the paper's Fig. 3), replacing the
-    previous one."""
-    old = bpy.data.objects.get(HEAD_PATH_NAME)
+    previous one of that name."""
+    old = bpy.data.objects.get(name)
     if old is not None:
         curve_data = old.data
         bpy.data.objects.remove(old)
         if curve_data is not None and curve_data.users == 0:
             bpy.data.curves.remove(curve_data)
-    curve = bpy.data.curves.new(HEAD_PATH_NAME, "CURVE")
+    curve = bpy.data.curves.new(name, "CURVE")
     curve.dimensions = "3D"
     curve.bevel_depth = 0.002 / scale
     spline = curve.splines.new("POLY")
@@ -495,7 +503,8 @@ def build_head_path(context, trajectory, scale):
         flat += [float(position[0]) / scale, float(position[1]) / scale,
                  float(position[2]) / scale, 1.0]
     spline.points.foreach_set("co", flat)
-    obj = bpy.data.objects.new(HEAD_PATH_NAME, curve)
+    obj = bpy.data.objects.new(name, curve)
+    obj[HEAD_PATH_MARK] = True
     obj.color = (1.0, 0.8, 0.1, 1.0)
     context.scene.collection.objects.link(obj)
     return obj
@@ -521,8 +530,7 @@ def clear_bake(context):
             del obj["frog_rest_matrix"]
         if ACTIVATION_KEY in obj:
             del obj[ACTIVATION_KEY]
-    old = bpy.data.objects.get(HEAD_PATH_NAME)
-    if old is not None:
+    for old in head_paths(scene):
         bpy.data.objects.remove(old)
     return removed
 
@@ -535,8 +543,8 @@ def frame_trajectory_camera(context, view="SIDE"):
     the frog around it: orthographic from the side like the paper's Fig. 3,
     or a perspective three-quarter view."""
     scene = context.scene
-    path = bpy.data.objects[HEAD_PATH_NAME]
-    points = [mathutils.Vector(p.co[:3]) for p in path.data.splines[0].points]
+    points = [mathutils.Vector(p.co[:3]) for path in head_paths(scene)
+              for p in path.data.splines[0].points]
     margin = 0.15 / metres_per_unit(scene)  # about a frog's length, in scene units
     low = mathutils.Vector([min(p[i] for p in points) - margin for i in range(3)])
     high = mathutils.Vector([max(p[i] for p in points) + margin for i in range(3)])

@@ -460,3 +460,41 @@ def _json_kind(value) -> str:
     if isinstance(value, dict):
         return "an object"
     return type(value).__name__
+
+
+def relabelled(spec: FrogSpec, prefix: str, offset_m: Vec3) -> FrogSpec:
+    """A copy of `spec` with every element's name prefixed and everything
+    moved by `offset_m`: two frogs side by side in one scene, say."""
+
+    def moved(point):
+        return tuple(float(p + o) for p, o in zip(point, offset_m, strict=True))
+
+    def named(name):
+        return f"{prefix}{name}" if name else name
+
+    copy = dataclasses.replace
+    return copy(
+        spec,
+        name=named(spec.name),
+        bodies=[
+            copy(b, name=named(b.name), position_m=moved(b.position_m),
+                 welded_to=named(b.welded_to) if b.welded_to else None)
+            for b in spec.bodies
+        ],
+        joints=[
+            copy(j, name=named(j.name), parent=named(j.parent), child=named(j.child),
+                 anchor_m=moved(j.anchor_m))
+            for j in spec.joints
+        ],
+        muscles=[
+            copy(m, name=named(m.name),
+                 path=[AttachmentPoint(named(p.body), moved(p.position_m)) for p in m.path],
+                 wraps=[copy(w, joint=named(w.joint), side_point_m=moved(w.side_point_m))
+                        for w in m.wraps])
+            for m in spec.muscles
+        ],
+        light=LightSource(moved(spec.light.position_m)) if spec.light else None,
+        eyes=[copy(e, name=named(e.name), body=named(e.body), position_m=moved(e.position_m))
+              for e in spec.eyes],
+        head_body=named(spec.head_body),
+    )

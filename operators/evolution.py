@@ -381,6 +381,87 @@ def load_run_trajectory(folder):
     return load_trajectory(folder), load_spec(folder / "spec.json")
 
 
+COMPARISON_SCENE = "Frog comparison"
+COMPARISON_SPACING_M = 0.4
+
+
+def relabelled_trajectory(trajectory, prefix, offset_m):
+    """The trajectory of a frog whose elements are named `prefix` + name and
+    which stands `offset_m` away (see model.relabelled)."""
+    import dataclasses
+
+    import numpy as np
+
+    offset = np.asarray(offset_m, dtype=float)
+    return dataclasses.replace(
+        trajectory,
+        body_names=tuple(prefix + n for n in trajectory.body_names),
+        joint_names=tuple(prefix + n for n in trajectory.joint_names),
+        actuator_names=tuple(prefix + n for n in trajectory.actuator_names),
+        foot_names=tuple(prefix + n for n in trajectory.foot_names),
+        body_position_m=trajectory.body_position_m + offset,
+        head_position_m=trajectory.head_position_m + offset,
+        light_position_m=trajectory.light_position_m + offset,
+    )
+
+
+class FROG_OT_bake_comparison(bpy.types.Operator):
+    """Bake the best skeleton frog and the best muscle frog side by side in a new scene"""
+
+    bl_idname = "frog.bake_comparison"
+    bl_label = "Bake Comparison"
+    bl_options = {"REGISTER", "UNDO"}
+
+    skeleton_run: StringProperty(name="Skeleton Run", subtype="DIR_PATH", default="",
+                                 description="Run folder of a skeleton-mode evolution")
+    muscle_run: StringProperty(name="Muscle Run", subtype="DIR_PATH", default="",
+                               description="Run folder of a muscle-mode evolution")
+
+    def execute(self, context):
+        from ..frog_addon.model import relabelled
+
+        runs = []
+        for mode, folder in (("skeleton", self.skeleton_run), ("muscle", self.muscle_run)):
+            folder = bpy.path.abspath(folder)
+            if not folder or not os.path.isdir(folder):
+                self.report({"ERROR"}, f"Pick the {mode} run's folder")
+                return {"CANCELLED"}
+            try:
+                trajectory, spec = load_run_trajectory(folder)
+            except (ValueError, OSError) as error:
+                self.report({"ERROR"}, str(error))
+                return {"CANCELLED"}
+            if trajectory.mode != mode:
+                self.report({"ERROR"}, f"{folder} is a {trajectory.mode}-mode run, not {mode}")
+                return {"CANCELLED"}
+            runs.append((mode, trajectory, spec))
+        old = bpy.data.scenes.get(COMPARISON_SCENE)
+        if old is not None:
+            for obj in list(old.objects):
+                bpy.data.objects.remove(obj)
+            bpy.data.scenes.remove(old)
+        scene = bpy.data.scenes.new(COMPARISON_SCENE)
+        summaries = []
+        for side, (mode, trajectory, spec) in zip((1.0, -1.0), runs, strict=True):
+            prefix = f"{mode}/"
+            offset = (0.0, side * COMPARISON_SPACING_M / 2, 0.0)
+            with context.temp_override(scene=scene):
+                core_to_blender.build_frog(bpy.context, relabelled(spec, prefix, offset),
+                                           collection_name=f"{mode} frog",
+                                           light_name=f"{prefix}frog_light")
+                core_to_blender.bake_trajectory(
+                    bpy.context, relabelled_trajectory(trajectory, prefix, offset),
+                    relabelled(spec, prefix, offset), "SET_60",
+                    head_path_name=f"{prefix}{core_to_blender.HEAD_PATH_NAME}",
+                )
+            summaries.append(f"{mode} {trajectory.fitness:.1f}")
+        if context.window is not None:
+            context.window.scene = scene
+        self.report({"INFO"}, f"Scene '{scene.name}': fitness {', '.join(summaries)}"
+                    " (lower is better); skeleton frog on the left")
+        return {"FINISHED"}
+
+
 class FROG_OT_clear_bake(bpy.types.Operator):
     """Remove the baked motion; the bodies go back to their modelled pose"""
 
@@ -427,8 +508,7 @@ class FROG_OT_render_animation(bpy.types.Operator):
 
     def execute(self, context):
         scene = context.scene
-        path = bpy.data.objects.get(core_to_blender.HEAD_PATH_NAME)
-        if path is None:
+        if not core_to_blender.head_paths(scene):
             self.report({"ERROR"}, "Nothing baked yet: bake a run first")
             return {"CANCELLED"}
         if self.output == "VIDEO" and not bpy.app.build_options.codec_ffmpeg:
@@ -505,6 +585,7 @@ classes = (
     FROG_OT_evolve_start,
     FROG_OT_evolve_cancel,
     FROG_OT_bake,
+    FROG_OT_bake_comparison,
     FROG_OT_clear_bake,
     FROG_OT_render_animation,
 )

@@ -45,6 +45,7 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
         row.operator("frog.bake", icon="KEYFRAME_HLT")
         row.operator("frog.clear_bake", icon="X")
         layout.operator("frog.render_animation", icon="RENDER_ANIMATION")
+        layout.operator("frog.bake_comparison", icon="SEQ_SPLITVIEW")
 
 
 classes = (FROG_PT_evolution,)

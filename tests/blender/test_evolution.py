@@ -162,3 +162,40 @@ def test_render_writes_the_frames_and_the_video_it_promises(addon, tmp_path):
     assert len(videos) == 1 and videos[0].stat().st_size > 1000
     # the scene's own render settings are back
     assert scene.render.resolution_x != 64 and scene.render.image_settings.file_format == "PNG"
+
+
+def test_the_best_skeleton_and_muscle_frogs_baked_side_by_side(addon, tmp_path):
+    folders = {}
+    for mode in ("skeleton", "muscle"):
+        scene = tiny_frog(tmp_path, generations=1)
+        scene.frog_jump.control_mode = mode
+        bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / f"{mode}.blend"))
+        assert bpy.ops.frog.evolve_start(name=mode) == {"FINISHED"}
+        folders[mode] = tmp_path / f"{mode}_frog_runs" / mode
+    assert bpy.ops.frog.bake_comparison(
+        skeleton_run=str(folders["skeleton"]), muscle_run=str(folders["muscle"])
+    ) == {"FINISHED"}
+    scene = bpy.data.scenes["Frog comparison"]
+    for mode in ("skeleton", "muscle"):
+        trajectory = TRAJECTORY.load_trajectory(folders[mode])
+        torso = scene.objects[f"{mode}/torso"]
+        side = 1.0 if mode == "skeleton" else -1.0
+        with bpy.context.temp_override(scene=scene):
+            scene.frame_set(scene.frame_start + 20)
+        expected = mathutils.Vector(trajectory.body_position_m[20, trajectory.body_index("torso")])
+        expected.y += side * 0.2
+        assert (torso.matrix_world.translation - expected).length < 1e-5
+        assert scene.objects.get(f"{mode}/frog_head_path") is not None
+    # baking the comparison again replaces it
+    actions = len(bpy.data.actions)
+    assert bpy.ops.frog.bake_comparison(
+        skeleton_run=str(folders["skeleton"]), muscle_run=str(folders["muscle"])
+    ) == {"FINISHED"}
+    assert len(bpy.data.actions) == actions
+    try:
+        bpy.ops.frog.bake_comparison(skeleton_run=str(folders["muscle"]),
+                                     muscle_run=str(folders["muscle"]))
+    except RuntimeError as error:
+        assert "muscle-mode run, not skeleton" in str(error)
+    else:
+        raise AssertionError("a muscle run was accepted as the skeleton run")
