@@ -71,6 +71,7 @@ def main() -> int:
     # One set of actors (one per core) for every chunk size: each actor holds a
     # CPU, so a second set would wait for the first to go.
     remote = RayBackend("local").make_evaluator(spec, compiled, True, 0)
+    remote.wait_for_actors()
     for size in sizes:  # actors started, and a batch built per chunk size
         remote.backend = replace(remote.backend, chunk_size=size)
         remote.evaluate(genomes)

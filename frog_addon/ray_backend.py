@@ -333,6 +333,21 @@ class RayEvaluator:
     def chunk_size_for(self, n_networks: int) -> int:
         return self.backend.chunk_size or max(1, math.ceil(n_networks / self.n_actors))
 
+    def wait_for_actors(self, timeout_s: float = 120.0) -> None:
+        """Block until every actor has started (evaluate() does not wait for all:
+        it hands chunks to those already up)."""
+        deadline = time.perf_counter() + timeout_s
+        while self._starting:
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                raise RayBackendError(
+                    f"{len(self._starting)} of {self.n_actors} evaluation actors did not start "
+                    f"within {timeout_s:.0f} s: does the cluster have {self.n_actors} free CPUs?"
+                )
+            ready, _ = ray.wait(list(self._starting), num_returns=1, timeout=remaining)
+            for ref in ready:
+                self._started(ref, self._starting.pop(ref))
+
     def close(self) -> None:
         """Let the actors go (Ray ends an actor whose last handle is dropped)."""
         self._actors = [None] * self.n_actors

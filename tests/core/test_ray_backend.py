@@ -180,7 +180,7 @@ def test_an_actor_killed_mid_generation_has_its_chunk_rerun(cluster, frog):
     local = BatchEvaluator(compiled, symmetric=True, nthread=2)
     genomes = random_genomes(local, 11, seed=2)  # chunks 3, 3, 3, 2: the last one shorter
     remote = RayBackend(cluster.address, chunk_size=3).make_evaluator(spec, compiled, True, 0)
-    remote.evaluate(genomes[:2])  # both actors started, so both get a chunk below
+    remote.wait_for_actors()  # both idle, so both get a chunk at once below
     killed = []
 
     def kill_one_actor_once():
