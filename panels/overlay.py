@@ -1,5 +1,5 @@
-"""The viewport overlay: muscle lines through their points, joint axes and
-range arcs, drawn with the gpu module.
+"""The viewport overlay: muscle lines through their points, each body's
+fitted ellipsoid axes, joint axes and range arcs, drawn with the gpu module.
 
 The geometry (`overlay_lines(scene)`) is plain Python, cached and rebuilt
 after depsgraph updates; drawing is registered only with a user interface
@@ -19,6 +19,7 @@ AGONIST = (0.9, 0.2, 0.15, 1.0)
 ANTAGONIST = (0.2, 0.4, 0.95, 1.0)
 RESTING = (0.55, 0.55, 0.55, 1.0)
 JOINT_AXIS = (1.0, 0.85, 0.1, 1.0)
+BODY_AXES = (0.3, 0.9, 0.4, 0.8)
 RANGE_ARC = (1.0, 0.85, 0.1, 0.6)
 ARC_SEGMENTS = 24
 
@@ -56,6 +57,9 @@ def overlay_lines(scene):
             segments += [a, b]
         if segments:
             groups.append((muscle_colour(obj), segments))
+    scale = blender_to_core.metres_per_unit(scene)
+    for obj in blender_to_core.frog_objects(scene, "BODY"):
+        groups.append((BODY_AXES, ellipsoid_axes(obj, scale)))
     for obj in blender_to_core.frog_objects(scene, "JOINT"):
         centre = obj.matrix_world.translation.copy()
         axis = blender_to_core.joint_axis_world(obj)
@@ -63,6 +67,20 @@ def overlay_lines(scene):
         groups.append((JOINT_AXIS, [centre - axis * size, centre + axis * size]))
         groups.append((RANGE_ARC, range_arc(obj, centre, axis, size)))
     return groups
+
+
+def ellipsoid_axes(obj, scale):
+    """The fitted ellipsoid's three semi-axes as segments through its centre,
+    at the current frame (so they follow a bake)."""
+    body = blender_to_core.read_body(obj, scale)
+    rest_to_now = obj.matrix_world @ blender_to_core.rest_matrix(obj).inverted()
+    centre = mathutils.Vector(body.position_m) / scale
+    rotation = mathutils.Quaternion(body.quaternion).to_matrix()
+    segments = []
+    for axis, length in enumerate(body.semi_axes_m):
+        direction = rotation.col[axis] * (abs(length) / scale)
+        segments += [rest_to_now @ (centre - direction), rest_to_now @ (centre + direction)]
+    return segments
 
 
 def range_arc(obj, centre, axis, radius):

@@ -313,8 +313,10 @@ def test_the_overlay_geometry_follows_muscles_and_joints(addon):
     bpy.ops.frog.create_paper_frog()
     overlay = load_addon().panels.overlay
     groups = overlay.overlay_lines(bpy.context.scene)
-    # 22 muscles, and an axis plus a range arc for each of the 14 joints
-    assert len(groups) == 22 + 2 * 14
+    # 22 muscles, 16 bodies' ellipsoid axes, an axis and a range arc for each of 14 joints
+    assert len(groups) == 22 + 16 + 2 * 14
+    torso_axes = overlay.ellipsoid_axes(bpy.data.objects["torso"], 1.0)
+    assert abs((torso_axes[1] - torso_axes[0]).length - 0.14) < 1e-6  # the 7 cm semi-axis
     muscle = bpy.data.objects["plantaris.L"]
     assert overlay.muscle_joint_count(muscle) == 2
     muscle["frog_activation"] = 0.0

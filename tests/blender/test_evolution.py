@@ -199,3 +199,27 @@ def test_the_best_skeleton_and_muscle_frogs_baked_side_by_side(addon, tmp_path):
         assert "muscle-mode run, not skeleton" in str(error)
     else:
         raise AssertionError("a muscle run was accepted as the skeleton run")
+
+
+def test_loading_another_file_or_unregistering_cancels_the_run_and_joins_it(addon, tmp_path):
+    module = evolution_module()
+    tiny_frog(tmp_path, generations=200)
+    assert bpy.ops.frog.evolve_start(name="loaded", wait=False) == {"FINISHED"}
+    session = module.SESSIONS.active
+    # what Blender's timer calls: it asks to be called again while the run goes on
+    assert module.timer_pump() == module.TIMER_INTERVAL_S
+    bpy.ops.wm.read_homefile(use_empty=True)  # load_pre stops the run
+    assert module.SESSIONS.active is None
+    assert not session.run._thread.is_alive()
+    assert session.run.poll().state == "cancelled"
+    assert module.timer_pump() is None  # and the timer ends itself
+
+    tiny_frog(tmp_path, generations=200)
+    assert bpy.ops.frog.evolve_start(name="unregistered", wait=False) == {"FINISHED"}
+    session = module.SESSIONS.active
+    addon.unregister()
+    try:
+        assert not session.run._thread.is_alive()
+        assert session.run.poll().state == "cancelled"
+    finally:
+        addon.register()
