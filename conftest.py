@@ -11,11 +11,19 @@ The root's collector is chosen by hooks of the root's *parent* folder, where
 this conftest does not apply, hence a plugin registered for the whole session.
 """
 
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent
+
+# pytest put this file's "base directory" on sys.path to import it: the first
+# folder above without an __init__.py, which is the clone's *parent*. Anything
+# lying there would shadow real packages (Ray leaves /tmp/ray behind, a
+# namespace package named `ray`), so take it off again.
+while str(ROOT.parent) in sys.path:
+    sys.path.remove(str(ROOT.parent))
 
 
 class _RootIsAFolder:
