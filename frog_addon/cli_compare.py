@@ -6,6 +6,7 @@ hooked into cli.py through `cli.COMMAND_MODULES`.
     python -m frog_addon compare --seeds 2 --generations 3 --subpop-size 4 --trials 2 \\
         --hidden 4 --episode-steps 30 --out reports/tiny       # a quick look
     python -m frog_addon compare --seeds 5 --out reports/x --backend ray --address auto
+    python -m frog_addon compare --seeds 5 --out reports/x --backend ray --runs-as-tasks
 
 `--seeds N` means seeds 1..N (or `--seed-list 3,7`). One line per
 generation goes to stdout; the report is rewritten after every finished run.
@@ -46,7 +47,44 @@ def add_subcommands(commands) -> None:
     from .cli_evolve import add_backend_arguments
 
     add_backend_arguments(parser)
+    parser.add_argument(
+        "--runs-as-tasks",
+        action="store_true",
+        help="with --backend ray: every run (seed x mode) one Ray task evolving it on a "
+        "worker, all at once; --threads is then each run's threads (default 1). The report "
+        "folder must be on a filesystem every node shares (docs/ray.md)",
+    )
     parser.set_defaults(handler=_compare)
+
+
+def _run_tasks(arguments):
+    """A connected ray_backend.RayRunTasks for --runs-as-tasks, else None."""
+    if not arguments.runs_as_tasks:
+        return None
+    if arguments.backend != "ray":
+        raise UserError("--runs-as-tasks needs --backend ray")
+    chunk_options = {
+        "--chunk-size": arguments.chunk_size,
+        "--actors": arguments.actors,
+        "--ray-timeout": arguments.ray_timeout,
+    }
+    given = [name for name, value in chunk_options.items() if value is not None]
+    if given:
+        raise UserError(
+            f"{', '.join(given)} set the per-generation actors, which --runs-as-tasks does not "
+            "use (each run evaluates on its own worker): leave them out, or drop --runs-as-tasks"
+        )
+    # imported here: `import ray` takes a second, and only this backend needs it
+    from .ray_backend import RayBackendError, RayRunTasks, connect
+
+    try:
+        run_tasks = RayRunTasks(
+            address=arguments.address or "auto", threads_per_run=arguments.threads or 1
+        )
+        connect(run_tasks.address)
+    except (RayBackendError, ValueError) as error:
+        raise UserError(str(error)) from None
+    return run_tasks
 
 
 def _seeds(arguments) -> tuple[int, ...]:
@@ -82,7 +120,11 @@ def _compare(arguments) -> int:
             command=command_line(arguments.out, settings),
             nthread=arguments.threads,
             log=lambda text: print(text, flush=True),
-            backend=backend_from_arguments(arguments),
+            **(
+                {"run_tasks": _run_tasks(arguments)}
+                if arguments.runs_as_tasks
+                else {"backend": backend_from_arguments(arguments)}
+            ),
         )
         report = comparison.run()
     except CompareError as error:

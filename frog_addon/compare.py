@@ -8,6 +8,8 @@ like the paper's Fig. 3), a table of metrics per run, and summary.md.
   settings = CompareSettings(seeds=(1, 2, 3, 4, 5), generations=100)
   report = Comparison("reports/x", settings).run()      # resumes unfinished runs
   report.rows                                           # one RunRow per seed and mode
+  Comparison("reports/x", settings, run_tasks=RayRunTasks("auto")).run()
+                                # every run one Ray task at once (ray_backend, docs/ray.md)
 
 Report folder: `compare.json` (settings, and every invocation that worked on
 it), `runs/<mode>-seed<seed>/` (EvolutionRun folders, each with its replayed
@@ -25,6 +27,7 @@ matplotlib (optional: `pip install matplotlib`), imported only here, Agg.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import datetime
 import io
@@ -180,6 +183,7 @@ class Comparison:
         log=print,
         rule: JumpRule | None = None,
         backend=None,
+        run_tasks=None,
     ):
         self.folder = Path(folder)
         self.settings = settings
@@ -187,6 +191,11 @@ class Comparison:
         self.nthread = nthread
         # where each run's generations are evaluated (run.py); never changes results
         self.backend = backend
+        # ray_backend.RayRunTasks: every run one Ray task, all at once (None: one
+        # after another here); never changes results either
+        self.run_tasks = run_tasks
+        if run_tasks is not None and backend is not None:
+            raise CompareError("run tasks evaluate locally on their worker: give no backend")
         self.log = log
         self.rule = JumpRule() if rule is None else rule
 
@@ -197,10 +206,46 @@ class Comparison:
         with _Lock(self.folder / LOCK_FILE):
             self._record_invocation()
             report = self.write_report()
+            if self.run_tasks is not None:
+                return self._run_as_tasks(report)
             for seed in self.settings.seeds:
                 for mode in self.settings.modes:
                     if self._finish_run(mode, seed):
                         report = self.write_report()
+        return report
+
+    def _run_as_tasks(self, report: Report) -> Report:
+        """Every unfinished run as one Ray task, all submitted at once; the
+        report is rewritten as each finishes. The runs are created (or checked
+        against the settings) here first, so a task only ever resumes a folder."""
+        from .ray_backend import RayBackendError
+        from .trajectory import TRAJECTORY_VERSION
+
+        runs = []
+        for seed in self.settings.seeds:
+            for mode in self.settings.modes:
+                folder = self.run_folder(mode, seed)
+                settings = self.settings.run_settings(mode, seed)
+                run = self._open(folder, default_spec(mode, self.settings), settings)
+                finished = run.esp.generation >= settings.generations
+                if not (finished and _trajectory_is_current(folder, TRAJECTORY_VERSION)):
+                    runs.append((run_name(mode, seed), folder, settings.generations))
+                    self.log(
+                        f"{run_name(mode, seed)}: generation {run.esp.generation}/"
+                        f"{settings.generations}, as a Ray task"
+                    )
+        try:
+            # closing: cancel the tasks still out whatever ends this loop early
+            with contextlib.closing(self.run_tasks.run_all(self.folder, runs)) as finished:
+                for name, summary in finished:
+                    self.log(
+                        f"{name}: finished on {summary['node']} (resumed at generation "
+                        f"{summary['started_at_generation']}), best fitness "
+                        f"{summary['best_fitness']:.2f}"
+                    )
+                    report = self.write_report()
+        except RayBackendError as error:
+            raise CompareError(str(error)) from None
         return report
 
     def run_folder(self, mode: str, seed: int) -> Path:

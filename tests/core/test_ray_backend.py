@@ -280,32 +280,142 @@ def read_checkpoint(folder):
         return document, {name: arrays[name] for name in arrays.files}
 
 
-@needs_ray
-def test_compare_on_ray_gives_the_local_comparison(cluster, tmp_path):
-    from frog_addon.compare import CompareSettings, Comparison
+def tiny_compare_settings():
+    from frog_addon.compare import CompareSettings
 
-    settings = CompareSettings(
+    return CompareSettings(
         seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
         episode_steps=20,
     )
-    quiet = lambda text: None  # noqa: E731
-    on_ray = Comparison(tmp_path / "ray", settings, log=quiet,
-                        backend=RayBackend(cluster.address, chunk_size=3))
-    local = Comparison(tmp_path / "local", settings, log=quiet, nthread=2)
-    rows_ray, rows_local = on_ray.run().rows, local.run().rows
 
-    def untimed(rows):
-        return [{k: v for k, v in vars(row).items() if k != "evolution_s"} for row in rows]
 
-    assert [row.mode for row in rows_ray] == ["skeleton", "muscle"]
-    assert untimed(rows_ray) == untimed(rows_local)
-    for mode in settings.modes:
-        document, arrays = read_checkpoint(on_ray.run_folder(mode, 1))
+def quiet(text):
+    pass
+
+
+@pytest.fixture(scope="module")
+def local_comparison(tmp_path_factory):
+    """The sequential local comparison every Ray comparison must equal (run once)."""
+    from frog_addon.compare import Comparison
+
+    comparison = Comparison(tmp_path_factory.mktemp("compare") / "local",
+                            tiny_compare_settings(), log=quiet, nthread=2)
+    return comparison, comparison.run().rows
+
+
+def untimed(rows):
+    return [{k: v for k, v in vars(row).items() if k != "evolution_s"} for row in rows]
+
+
+def assert_same_comparison(comparison, rows, local_comparison):
+    local, rows_local = local_comparison
+    assert [row.mode for row in rows] == ["skeleton", "muscle"]
+    assert untimed(rows) == untimed(rows_local)
+    for mode in comparison.settings.modes:
+        document, arrays = read_checkpoint(comparison.run_folder(mode, 1))
         expected_document, expected_arrays = read_checkpoint(local.run_folder(mode, 1))
         assert comparable(document["history"]) == comparable(expected_document["history"])
         assert document["esp"] == expected_document["esp"]
         for name in expected_arrays:
             np.testing.assert_array_equal(arrays[name], expected_arrays[name])
+
+
+@needs_ray
+def test_compare_on_ray_gives_the_local_comparison(cluster, tmp_path, local_comparison):
+    from frog_addon.compare import Comparison
+
+    on_ray = Comparison(tmp_path / "ray", tiny_compare_settings(), log=quiet,
+                        backend=RayBackend(cluster.address, chunk_size=3))
+    assert_same_comparison(on_ray, on_ray.run().rows, local_comparison)
+
+
+def kill_own_worker_once(run, marker):
+    """on_generation for RayRunTasks: the task of `run` kills its own worker
+    process after its first checkpointed generation, once (the marker file
+    remembers it across the retry). Nested, so Ray ships it by value."""
+
+    def on_generation(name, generation):
+        if name == run and generation == 1 and not os.path.exists(marker):
+            Path(marker).write_text(f"{os.getpid()}\n")
+            os.kill(os.getpid(), signal.SIGKILL)  # as a segfault or the OOM killer would
+
+    return on_generation
+
+
+@needs_ray
+def test_compare_with_runs_as_tasks_gives_the_local_comparison_despite_a_killed_worker(
+    cluster, tmp_path, local_comparison
+):
+    """Both runs at once as Ray tasks; the skeleton run's worker dies after
+    generation 1 and Ray's retry resumes it from that checkpoint. The table,
+    histories, ESP states and figures equal the sequential local comparison."""
+    from frog_addon.compare import Comparison
+    from frog_addon.ray_backend import RUN_TASKS_FILE, RayRunTasks
+
+    marker = tmp_path / "killed"
+    lines = []
+    run_tasks = RayRunTasks(cluster.address,
+                            on_generation=kill_own_worker_once("skeleton-seed1", str(marker)))
+    comparison = Comparison(tmp_path / "tasks", tiny_compare_settings(), log=lines.append,
+                            run_tasks=run_tasks)
+    rows = comparison.run().rows
+    assert marker.exists(), "the skeleton run's worker was never killed"
+    killed_pid = int(marker.read_text())
+    finished = {line.split(":")[0]: line for line in lines if "finished on" in line}
+    assert "(resumed at generation 1)" in finished["skeleton-seed1"], lines
+    assert "(resumed at generation 0)" in finished["muscle-seed1"], lines
+    assert_same_comparison(comparison, rows, local_comparison)
+    local = local_comparison[0]
+    for name in ("fitness_curves.png", "head_trajectories.png", "best/skeleton/trajectory.npz"):
+        assert (comparison.folder / name).read_bytes() == (local.folder / name).read_bytes(), name
+    assert not (comparison.folder / RUN_TASKS_FILE).exists()
+    with pytest.raises(ProcessLookupError):
+        os.kill(killed_pid, 0)
+    # a rerun finds every run finished and submits no task
+    before = {path: path.stat().st_mtime_ns for path in comparison.folder.glob("runs/*/*")}
+    again = []
+    Comparison(comparison.folder, tiny_compare_settings(), log=again.append,
+               run_tasks=run_tasks).run()
+    assert not any("Ray task" in line for line in again), again
+    assert before == {path: path.stat().st_mtime_ns for path in comparison.folder.glob("runs/*/*")}
+
+
+@needs_ray
+def test_a_run_whose_worker_dies_more_than_max_retries_times_ends_naming_it(cluster, tmp_path):
+    from frog_addon.compare import CompareError, Comparison
+    from frog_addon.ray_backend import RayRunTasks
+
+    marker = tmp_path / "killed"
+    run_tasks = RayRunTasks(cluster.address, max_retries=0,
+                            on_generation=kill_own_worker_once("skeleton-seed1", str(marker)))
+    comparison = Comparison(tmp_path / "tasks", tiny_compare_settings(), log=quiet,
+                            run_tasks=run_tasks)
+    with pytest.raises(CompareError, match="skeleton-seed1: its worker died on each of its 1 "):
+        comparison.run()
+    assert marker.exists()
+    history = read_checkpoint(comparison.run_folder("skeleton", 1))[0]["history"]
+    assert len(history) == 1  # the checkpoint the dead worker wrote, to resume from
+
+
+@needs_ray
+def test_a_run_task_that_does_not_see_the_drivers_folder_says_so(cluster, tmp_path):
+    from frog_addon.ray_backend import RayBackendError, evolve_run_task
+
+    # as on a node without the shared filesystem: no marker at that path
+    with pytest.raises(RayBackendError, match="filesystem every node shares"):
+        evolve_run_task(str(tmp_path), "nonce", str(tmp_path / "run"), "x", 1, 1)
+
+
+def test_runs_as_tasks_needs_the_ray_backend_and_no_actor_options(tmp_path, capsys):
+    from frog_addon import cli
+
+    out = ["--seeds", "1", "--out", str(tmp_path / "r")]
+    assert cli.main(["compare", *out, "--runs-as-tasks"]) == cli.EXIT_USER_ERROR
+    assert "--runs-as-tasks needs --backend ray" in capsys.readouterr().err
+    assert cli.main(["compare", *out, "--runs-as-tasks", "--backend", "ray", "--chunk-size",
+                     "3"]) == cli.EXIT_USER_ERROR
+    assert "--chunk-size set the per-generation actors" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
 
 
 @needs_ray
