@@ -2,8 +2,12 @@
 
 The one definition of a *jump* in the project lives here: an airborne phase,
 i.e. a run of control frames in which no frog geom touches the floor, lasting
-at least `JumpRule.min_flight_s`, during which the head rises at least
-`JumpRule.min_head_rise_m` above its height at take-off.
+at least `JumpRule.min_flight_s`, whose highest head position is at least
+`JumpRule.min_head_rise_m` above the head's lowest point since the previous
+jump landed (the crouch the jump started from: a frog's head rises mostly
+while its feet still push, so the height at the last contact frame would miss
+most of the rise; and a toe lifting for a frame or two during the push-off
+must not reset the crouch).
 
   from frog_addon.metrics import episode_metrics, airborne_phases
   metrics = episode_metrics(load_trajectory("runs/x"))      # EpisodeMetrics
@@ -36,7 +40,8 @@ class JumpRule:
     min_flight_s: float = 0.1
     """Shortest flight (6 control frames at 60 Hz): shorter ones are bounces and skips."""
     min_head_rise_m: float = 0.02
-    """Least rise of the head above its take-off height during the flight."""
+    """Least rise of the head, from its lowest point since the previous
+    jump landed, to its highest point in this flight."""
 
     def min_frames(self, control_step_s: float) -> int:
         # the small tolerance keeps 0.1 s / (1/60 s) at 6 frames despite rounding
@@ -52,9 +57,11 @@ class AirbornePhase:
     duration_s: float
     """Frames in the air times the control step."""
     head_rise_m: float
-    """Highest head height in the phase minus the head's height at take-off."""
+    """Highest head height in the phase minus the lowest since the previous
+    jump landed (since frame 0 before the first jump)."""
     forward_m: float
-    """Head x at the first contact after the phase (or the last frame) minus at take-off."""
+    """Head x at the first contact after the phase (or the last frame) minus
+    at the last contact before it (frame 0 if the episode starts airborne)."""
     is_jump: bool
 
 
@@ -80,9 +87,11 @@ class EpisodeMetrics:
 def airborne_phases(trajectory, rule: JumpRule = JumpRule()) -> list[AirbornePhase]:
     """Every maximal run of frames without floor contact, marked jump or not.
 
-    Take-off is the last frame in contact before the phase (frame 0's state if
-    the episode starts in the air). A phase still airborne at the last frame
-    is kept: it counts if it already meets the rule.
+    The rise is measured from the head's lowest point between the landing
+    of the previous jump (frame 0 before the first) and this phase's first
+    frame; phases that are no jump do not move that start. A phase still
+    airborne at the last frame is kept: it counts if it already meets the
+    rule.
     """
     contact = _floor_contact(trajectory)
     head = np.asarray(trajectory.head_position_m, dtype=np.float64)
@@ -90,6 +99,7 @@ def airborne_phases(trajectory, rule: JumpRule = JumpRule()) -> list[AirbornePha
     min_frames = rule.min_frames(step)
     phases = []
     frame, n = 0, len(contact)
+    crouch_from = 0  # where the search for the lowest head point starts
     while frame < n:
         if contact[frame]:
             frame += 1
@@ -101,7 +111,11 @@ def airborne_phases(trajectory, rule: JumpRule = JumpRule()) -> list[AirbornePha
         take_off = max(first - 1, 0)
         landing = min(last + 1, n - 1)
         frames_in_air = last - first + 1
-        rise = float(head[first : last + 1, 2].max() - head[take_off, 2])
+        crouch = float(head[crouch_from : first + 1, 2].min())
+        rise = float(head[first : last + 1, 2].max() - crouch)
+        is_jump = frames_in_air >= min_frames and rise >= rule.min_head_rise_m
+        if is_jump:
+            crouch_from = last + 1  # the landing frame: the next crouch starts there
         phases.append(
             AirbornePhase(
                 first_frame=first,
@@ -109,7 +123,7 @@ def airborne_phases(trajectory, rule: JumpRule = JumpRule()) -> list[AirbornePha
                 duration_s=frames_in_air * step,
                 head_rise_m=rise,
                 forward_m=float(head[landing, 0] - head[take_off, 0]),
-                is_jump=frames_in_air >= min_frames and rise >= rule.min_head_rise_m,
+                is_jump=is_jump,
             )
         )
     return phases

@@ -106,13 +106,48 @@ def test_a_long_flight_without_head_rise_is_not_a_jump():
     assert airborne_phases(hand_made(z, contact), JumpRule(min_head_rise_m=0.005))[0].is_jump
 
 
-def test_a_flight_rises_from_its_take_off_height_not_from_the_floor():
-    # take-off from a raised head (0.15 m) falling lower in the air: no rise
+def test_the_rise_counts_from_the_crouch_so_a_push_off_on_the_floor_counts():
+    # a vaulting leap: the head rises 12 cm while the feet still push (in
+    # contact), then the frog is airborne for 8 frames only falling
+    push = [0.03 + 0.015 * i for i in range(9)]  # 0.03 -> 0.15 on the floor
+    fall = [0.15 - 0.01 * i for i in range(8)]  # airborne, falling
+    z = [0.03] * 5 + push + fall + [0.03] * 5
+    contact = [True] * (5 + len(push)) + [False] * len(fall) + [True] * 5
+    (phase,) = airborne_phases(hand_made(z, contact))
+    assert phase.head_rise_m == pytest.approx(0.15 - 0.03)
+    assert phase.is_jump
+
+
+def test_a_toe_lifting_during_the_push_off_does_not_reset_the_crouch():
+    push = [0.03 + 0.015 * i for i in range(9)]
+    fall = [0.15 - 0.01 * i for i in range(8)]
+    z = [0.03] * 5 + push + fall + [0.03] * 5
+    contact = [True] * (5 + len(push)) + [False] * len(fall) + [True] * 5
+    contact[9] = False  # a frame off the floor half-way up the push
+    bounce, leap = airborne_phases(hand_made(z, contact))
+    assert not bounce.is_jump
+    assert leap.head_rise_m == pytest.approx(0.15 - 0.03) and leap.is_jump
+
+
+def test_falling_off_a_raised_pose_is_no_jump():
+    # the head is held high (0.15 m) on the floor, then drops through the air:
+    # its highest point in the air is below where it was: no rise
     z = [0.15] * 5 + [0.14 - 0.005 * i for i in range(10)] + [0.08] * 5
     contact = [True] * 5 + [False] * 10 + [True] * 5
     (phase,) = airborne_phases(hand_made(z, contact))
-    assert phase.head_rise_m == pytest.approx(-0.01)
+    assert phase.head_rise_m == pytest.approx(0.0)
     assert not phase.is_jump
+
+
+def test_each_jump_rises_from_its_own_crouch():
+    # after the first jump the frog stays high (0.12 m) on the floor: a second
+    # flight peaking at 0.13 m rises 1 cm from that crouch, not 5 cm from the start
+    z = [0.08] * 3 + flight(8, 0.06) + [0.12] * 5 + flight(8, 0.01, ground=0.12) + [0.12] * 3
+    contact = [True] * 3 + [False] * 8 + [True] * 5 + [False] * 8 + [True] * 3
+    first, second = airborne_phases(hand_made(z, contact))
+    assert first.is_jump and first.head_rise_m == pytest.approx(max(flight(8, 0.06)) - 0.08)
+    assert second.head_rise_m == pytest.approx(max(flight(8, 0.01, ground=0.12)) - 0.12)
+    assert not second.is_jump
 
 
 def test_phases_at_the_episode_edges():
