@@ -10,6 +10,7 @@ hooked into cli.py through `cli.COMMAND_MODULES`.
 
 `--seeds N` means seeds 1..N (or `--seed-list 3,7`). One line per
 generation goes to stdout; the report is rewritten after every finished run.
+`--report-only` evolves nothing and writes the report of the finished runs.
 Ctrl-C stops it (checkpoints are atomic: the last complete generation is
 kept); the same command resumes.
 """
@@ -44,6 +45,11 @@ def add_subcommands(commands) -> None:
         "--episode-steps", type=int, help="control steps per episode (default: the model's, 200)"
     )
     parser.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
+    parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="evolve nothing: write the report of the runs finished so far",
+    )
     from .cli_evolve import add_backend_arguments
 
     add_backend_arguments(parser)
@@ -117,7 +123,7 @@ def _compare(arguments) -> int:
         comparison = Comparison(
             arguments.out,
             settings,
-            command=command_line(arguments.out, settings),
+            command=command_line(arguments.out, settings, arguments.report_only),
             nthread=arguments.threads,
             log=lambda text: print(text, flush=True),
             **(
@@ -126,7 +132,7 @@ def _compare(arguments) -> int:
                 else {"backend": backend_from_arguments(arguments)}
             ),
         )
-        report = comparison.run()
+        report = comparison.run(report_only=arguments.report_only)
     except CompareError as error:
         raise UserError(str(error)) from None
     print(f"report: {report.folder / 'summary.md'} ({len(report.rows)} runs)")

@@ -201,16 +201,19 @@ class Comparison:
 
     # -- the whole comparison ---------------------------------------------------
 
-    def run(self) -> Report:
+    def run(self, report_only: bool = False) -> Report:
+        """Evolve every unfinished run, rewriting the report after each; with
+        `report_only`, evolve nothing: replay finished runs where needed and
+        write the report of what is there."""
         self.folder.mkdir(parents=True, exist_ok=True)
         with _Lock(self.folder / LOCK_FILE):
-            self._record_invocation()
+            self._record_invocation(report_only)
             report = self.write_report()
-            if self.run_tasks is not None:
+            if self.run_tasks is not None and not report_only:
                 return self._run_as_tasks(report)
             for seed in self.settings.seeds:
                 for mode in self.settings.modes:
-                    if self._finish_run(mode, seed):
+                    if self._finish_run(mode, seed, report_only):
                         report = self.write_report()
         return report
 
@@ -251,10 +254,15 @@ class Comparison:
     def run_folder(self, mode: str, seed: int) -> Path:
         return self.folder / "runs" / run_name(mode, seed)
 
-    def _record_invocation(self) -> None:
+    def _record_invocation(self, report_only: bool = False) -> None:
         path = self.folder / COMPARE_FILE
         now = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
-        invocation = {"command": self.command, "started_utc": now, "machine": machine_text()}
+        invocation = {
+            "command": self.command,
+            "started_utc": now,
+            "machine": machine_text(),
+            "report_only": report_only,
+        }
         if path.exists():
             document = _read_json(path)
             if document.get("format") != COMPARE_FORMAT:
@@ -282,13 +290,16 @@ class Comparison:
             }
         write_json_atomically(path, document)
 
-    def _finish_run(self, mode: str, seed: int) -> bool:
+    def _finish_run(self, mode: str, seed: int, report_only: bool = False) -> bool:
         """Create or resume one run and evolve it to the end; True when it was
-        evolved or replayed in this call, False when it was already done."""
+        evolved or replayed in this call, False when it was already done (or,
+        with `report_only`, is not finished)."""
         from .trajectory import TRAJECTORY_VERSION, replay, save_trajectory
 
         folder = self.run_folder(mode, seed)
         settings = self.settings.run_settings(mode, seed)
+        if report_only and _finished_history(folder, settings.generations) is None:
+            return False
         spec = default_spec(mode, self.settings)
         run = self._open(folder, spec, settings)
         name = run_name(mode, seed)
@@ -532,8 +543,10 @@ def summary_markdown(comparison: Comparison, rows, missing, best_folders) -> str
     ]
     for invocation in document["invocations"]:
         command = invocation["command"] or "(from Python: Comparison.run())"
+        only = " (report only: evolved nothing)" if invocation.get("report_only") else ""
         lines.append(
-            f"- `{command}` — started {invocation['started_utc']}, on {invocation['machine']}"
+            f"- `{command}`{only} — started {invocation['started_utc']}, "
+            f"on {invocation['machine']}"
         )
     lines += ["", "## Runs", ""]
     if missing:
@@ -748,7 +761,7 @@ def _lock_is_stale(path: Path) -> bool:
     return False
 
 
-def command_line(folder, settings: CompareSettings) -> str:
+def command_line(folder, settings: CompareSettings, report_only: bool = False) -> str:
     """The command that makes (or resumes) this report, every option spelled out
     (--threads left out: it never changes results)."""
     import shlex
@@ -772,5 +785,7 @@ def command_line(folder, settings: CompareSettings) -> str:
         raise CompareError(
             f"the command line runs both modes; these settings have {settings.modes}"
         )
+    if report_only:
+        parts.append("--report-only")
     parts += ["--out", str(folder)]
     return "python -m frog_addon compare " + " ".join(shlex.quote(part) for part in parts)

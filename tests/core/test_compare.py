@@ -142,3 +142,25 @@ def test_plots_without_matplotlib_name_the_install_command(tmp_path, monkeypatch
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(CompareError, match="pip install matplotlib"):
         compare.plot_fitness_curves({}, tmp_path / "x.png")
+
+
+def test_report_only_evolves_nothing_and_reports_what_is_finished(tmp_path):
+    settings = CompareSettings(
+        seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
+        episode_steps=10, modes=("skeleton",),
+    )  # fmt: skip
+    comparison = Comparison(tmp_path, settings, nthread=1, log=lambda _: None)
+    folder = comparison.run_folder("skeleton", 1)
+    stopped = EvolutionRun.create(
+        folder, default_spec("skeleton", settings), settings.run_settings("skeleton", 1),
+        nthread=1,
+    )  # fmt: skip
+    stopped.run(max_generations=1)
+    report = comparison.run(report_only=True)
+    assert report.missing == ["skeleton-seed1"]
+    assert len(json.loads((folder / "checkpoint.json").read_text())["history"]) == 1
+    stopped.run()  # finish it elsewhere; report_only then replays and reports it
+    report = comparison.run(report_only=True)
+    assert report.missing == [] and len(report.rows) == 1
+    assert load_trajectory(folder).floor_contact is not None
+    assert "report only" in (tmp_path / "summary.md").read_text()
