@@ -20,9 +20,13 @@ One episode, per control step t = 1 .. episode_steps (layout.episode_steps):
 2. the networks' outputs: sigmoid -> muscle activations in [0, 1] (muscle
    mode) or tanh -> servo commands in [-1, 1] (skeleton mode); when
    symmetric, an output drives an actuator and its mirror partner;
-3. layout.substeps physics steps (`Batch.step(nstep=substeps)`), after which
-   position and velocity stages are brought up to date so the sensors describe
-   the new state (persistent batch: this costs nothing extra);
+3. layout.substeps physics steps (`Batch.step(nstep=substeps)`), then
+   `Batch.forward(stage=mjSTAGE_VEL)` so that the sensors describe the new
+   state, as `mj_forward` after the steps does for a single MjData. Not
+   `step(..., stage=mjSTAGE_VEL)`: with a persistent batch on 2 threads the
+   next step's reuse of those stages made about one run in four differ in the
+   last bits (seen on the paper frog, muscle mode, asymmetric; the chaotic
+   contacts then turn that into another jump);
 4. fitness += |head - light| (metres), from the head position sensor.
 
 Sharp edges:
@@ -224,11 +228,16 @@ class BatchEvaluator:
             if should_stop is not None and should_stop():
                 return None
             ctrl[:] = io.controls(networks.step(io.inputs(sensordata, qpos)))
-            try:
-                batch.step(ids, nstep=layout.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-            except mujoco_batch.SimulationError as error:
-                failed = np.asarray(error.ids, dtype=np.int64)
-                stop_diverged(failed, step, [batch.error(int(i)) or str(error) for i in failed])
+            for advance in (
+                lambda: batch.step(ids, nstep=layout.substeps),
+                lambda: batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL),
+            ):
+                try:
+                    advance()  # `ids` is read when called: diverged ones drop out
+                except mujoco_batch.SimulationError as error:
+                    failed = np.asarray(error.ids, dtype=np.int64)
+                    reasons = [batch.error(int(i)) or str(error) for i in failed]
+                    stop_diverged(failed, step, reasons)
             running = ~diverged
             control_steps += int(running.sum())
             bad = running & (
