@@ -458,7 +458,8 @@ class FROG_OT_bake_comparison(bpy.types.Operator):
         if context.window is not None:
             context.window.scene = scene
         self.report({"INFO"}, f"Scene '{scene.name}': fitness {', '.join(summaries)}"
-                    " (lower is better); the skeleton frog 0.2 m to +y, the muscle frog to -y")
+                    f" (lower is better); the skeleton frog {COMPARISON_SPACING_M / 2:.2f} m to +y,"
+                    " the muscle frog to -y")
         return {"FINISHED"}
 
 
