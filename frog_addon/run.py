@@ -468,19 +468,24 @@ class EvolutionRun:
                 old.unlink(missing_ok=True)
 
 
+def _check_format(path: Path, document: dict, expected: str, what: str) -> None:
+    """Refuse a file that is not ours, or of another format version."""
+    if document.get("format") != expected:
+        raise RunFolderError(
+            f"{path}: not a frog_addon {what} (format {document.get('format')!r})"
+        )
+    if document.get("version") != FORMAT_VERSION:
+        raise RunFolderError(
+            f"{path}: {what} format version {document.get('version')!r} is not {FORMAT_VERSION}"
+        )
+
+
 def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
     """The settings and model of the run in `folder`; RunFolderError names a bad file."""
     folder = Path(folder)
     run_path = folder / RUN_FILE
     document = read_json(run_path, "the run's settings")
-    if document.get("format") != RUN_FORMAT:
-        raise RunFolderError(
-            f"{run_path}: not a frog_addon run (format {document.get('format')!r})"
-        )
-    if document.get("version") != FORMAT_VERSION:
-        raise RunFolderError(
-            f"{run_path}: run format version {document.get('version')!r} is not {FORMAT_VERSION}"
-        )
+    _check_format(run_path, document, RUN_FORMAT, "run")
     try:
         settings = RunSettings.from_json(document["settings"])
     except (KeyError, TypeError, ValueError) as error:
@@ -503,14 +508,7 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
 def _load_checkpoint(folder: Path) -> _Checkpoint:
     path = folder / CHECKPOINT_FILE
     document = read_json(path, "the run's checkpoint")
-    if document.get("format") != CHECKPOINT_FORMAT:
-        raise RunFolderError(
-            f"{path}: not a frog_addon checkpoint (format {document.get('format')!r})"
-        )
-    if document.get("version") != FORMAT_VERSION:
-        raise RunFolderError(
-            f"{path}: checkpoint version {document.get('version')!r} is not {FORMAT_VERSION}"
-        )
+    _check_format(path, document, CHECKPOINT_FORMAT, "checkpoint")
     arrays_name = document.get("arrays")
     if not isinstance(arrays_name, str) or Path(arrays_name).name != arrays_name:
         raise RunFolderError(f"{path}: 'arrays' must name a file in the run folder")

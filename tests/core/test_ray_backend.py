@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from frogs import short_frog
 
-from frog_addon import mjcf, presets
+from frog_addon import mjcf
 from frog_addon.evaluation import BatchEvaluator
 from frog_addon.model import save_spec
 from frog_addon.ray_backend import RayBackend, chunk_bounds, connect
@@ -53,10 +54,6 @@ SMALL = RunSettings(
 )
 
 
-def short_frog(steps=30):
-    spec = presets.paper_frog()
-    spec.environment.episode_steps = steps
-    return spec
 
 
 def free_port() -> int:

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 import pytest
+from frogs import short_frog
 
 from frog_addon import presets
 from frog_addon.run import (
@@ -30,10 +31,6 @@ SMALL = RunSettings(
 )
 
 
-def short_frog(steps=30):
-    spec = presets.paper_frog()
-    spec.environment.episode_steps = steps
-    return spec
 
 
 def comparable(history):
