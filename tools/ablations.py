@@ -1,17 +1,23 @@
-"""Test of hypothesis 1 in docs/results.md: does the skeleton frog beat the
-muscle frog because its servos have no force-velocity limit?
+"""Tests of the hypotheses in docs/results.md ("What we think explains the
+disagreement"): one model change per variant, evolved with the paper's
+Table 2 settings (the same as `compare`) on the seeds given.
 
-A muscle's pull at full activation, U (1 - K x - B v_shortening), falls by
+servo-speed (hypothesis 1: the servos have no force-velocity limit). A
+muscle's pull at full activation, U (1 - K x - B v_shortening), falls by
 U B r per rad/s of joint speed on a moment arm r: a torque-speed slope of
-U B r^2 per muscle. This gives each hinge of the paper frog a joint damping
-of the sum of U B r^2 over the muscles crossing it (arms measured in the
-initial pose), so that a servo at full torque slows like the muscles
-crossing its joint, and evolves the skeleton frog with it under the paper's
-Table 2 settings (the same as `compare`). The damping also acts when the
-servo is idle, where a muscle at rest would not brake: if anything, the
+U B r^2 per muscle. Each hinge gets a joint damping of the sum of U B r^2 over
+the muscles crossing it (arms in the initial pose), so that a servo at full
+torque slows like the muscles crossing its joint; skeleton mode. The damping
+also brakes an idle servo, where a resting muscle would not: if anything the
 servo frog is handicapped more than the muscles are.
 
-    python tools/servo_speed_ablation.py --seeds 1,2,3 --out reports/servo-speed
+knee-lever (hypothesis 2: the muscle frog's knee extension is weak). The
+knee extensors insert twice as far behind the knee (2 cm instead of 1 cm, a
+bigger "kneecap"); K and B follow the new rest length as in the preset;
+muscle mode.
+
+    python tools/ablations.py servo-speed --seeds 1,2,3,4,5 --out reports/servo-speed
+    python tools/ablations.py knee-lever --seeds 1,2,3 --out reports/knee-lever
 
 Each run is an ordinary `evolve` run folder under --out (rerunning resumes);
 the table printed at the end is also written to --out/table.md.
@@ -26,13 +32,14 @@ import sys
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO_ROOT))
 
 from frog_addon import mjcf, presets  # noqa: E402
 from frog_addon.metrics import episode_metrics  # noqa: E402
-from frog_addon.model import save_spec  # noqa: E402
+from frog_addon.model import AttachmentPoint, save_spec  # noqa: E402
 from frog_addon.run import CHECKPOINT_FILE  # noqa: E402
 from frog_addon.trajectory import load_trajectory  # noqa: E402
 
@@ -58,6 +65,7 @@ def muscle_torque_speed_slopes(spec) -> dict[str, float]:
 
 
 def damped_frog():
+    """servo-speed: the paper frog, skeleton mode, with the muscles' damping."""
     spec = presets.paper_frog(control_mode="skeleton")
     slopes = muscle_torque_speed_slopes(spec)
     spec.joints = [
@@ -66,33 +74,68 @@ def damped_frog():
         )
         for joint in spec.joints
     ]
-    return spec, slopes
+    notes = [f"joint damping added: {name} {slope:.6f} N m s/rad" for name, slope in slopes.items()]
+    return spec, notes
+
+
+KNEE_EXTENSORS = ("knee_extensor.L", "knee_extensor.R")
+
+
+def knee_lever_frog(factor: float = 2.0):
+    """knee-lever: the paper frog, muscle mode, knee extensor lever times factor."""
+    spec = presets.paper_frog(control_mode="muscle")
+    joints = {joint.name: joint for joint in spec.joints}
+    notes = []
+    for index, muscle in enumerate(spec.muscles):
+        if muscle.name not in KNEE_EXTENSORS:
+            continue
+        knee = joints["knee" + muscle.name[-2:]]
+        anchor = np.asarray(knee.anchor_m)
+        insertion = muscle.path[-1]
+        moved = anchor + factor * (np.asarray(insertion.position_m) - anchor)
+        path = [*muscle.path[:-1], AttachmentPoint(insertion.body, tuple(float(v) for v in moved))]
+        rest_length = sum(
+            float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
+            for a, b in zip(path, path[1:], strict=False)
+        )
+        spec.muscles[index] = dataclasses.replace(
+            muscle,
+            path=path,
+            elastic_k_per_m=round(presets.K_PER_LENGTH / rest_length, 9),
+            viscous_b_s_per_m=round(1.0 / (presets.V_MAX_LENGTHS_PER_S * rest_length), 9),
+        )
+        notes.append(f"{muscle.name}: insertion {np.linalg.norm(moved - anchor) * 1000:.1f} mm "
+                     f"from the knee, rest length {rest_length * 1000:.1f} mm")
+    return spec, notes
+
+
+VARIANTS = {"servo-speed": (damped_frog, "skeleton"), "knee-lever": (knee_lever_frog, "muscle")}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("variant", choices=sorted(VARIANTS))
     parser.add_argument("--seeds", default="1,2,3", help="comma-separated seeds")
     parser.add_argument("--generations", type=int, default=100)
     parser.add_argument("--out", type=Path, required=True)
     arguments = parser.parse_args(argv)
     seeds = [int(seed) for seed in arguments.seeds.split(",")]
 
-    spec, slopes = damped_frog()
+    make_spec, mode = VARIANTS[arguments.variant]
+    spec, notes = make_spec()
     arguments.out.mkdir(parents=True, exist_ok=True)
-    spec_path = arguments.out / "skeleton_with_muscle_damping.json"
+    spec_path = arguments.out / f"{arguments.variant}.json"
     save_spec(spec, spec_path)
-    print("joint damping added (sum of U B r^2 over the muscles crossing it, N m s/rad):")
-    for name, slope in slopes.items():
-        print(f"  {name:14s} {slope:.6f}")
+    print("\n".join(notes))
 
     rows = []
     for seed in seeds:
-        folder = arguments.out / f"skeleton-damped-seed{seed}"
+        folder = arguments.out / f"{mode}-{arguments.variant}-seed{seed}"
         command = [sys.executable, "-m", "frog_addon", "evolve"]
         if (folder / CHECKPOINT_FILE).exists():
             command += ["--resume", str(folder)]
         else:
-            command += ["--spec", str(spec_path), "--mode", "skeleton", "--seed", str(seed),
+            command += ["--spec", str(spec_path), "--mode", mode, "--seed", str(seed),
                         "--generations", str(arguments.generations), "--hidden", "20",
                         "--subpop-size", "10", "--trials", "10", "--stagnation", "5",
                         "--out", str(folder)]
