@@ -16,11 +16,16 @@ knee extensors insert twice as far behind the knee (2 cm instead of 1 cm, a
 bigger "kneecap"); K and B follow the new rest length as in the preset;
 muscle mode.
 
+knee-lever-servo-speed: both changes, skeleton mode: the servo frog that is
+the knee-lever muscle frog's fair opponent (its servo caps and damping come
+from the same muscles).
+
     python tools/ablations.py servo-speed --seeds 1,2,3,4,5 --out reports/servo-speed
-    python tools/ablations.py knee-lever --seeds 1,2,3 --out reports/knee-lever
+    python tools/ablations.py knee-lever --seeds 1,2,3,4,5 --out reports/knee-lever
+    python tools/ablations.py knee-lever-servo-speed --seeds 1,2,3,4,5 --out reports/knee-lever
 
 Each run is an ordinary `evolve` run folder under --out (rerunning resumes);
-the table printed at the end is also written to --out/table.md.
+the table printed at the end is also written to --out/table-VARIANT.md.
 """
 
 from __future__ import annotations
@@ -64,9 +69,10 @@ def muscle_torque_speed_slopes(spec) -> dict[str, float]:
     return slopes
 
 
-def damped_frog():
-    """servo-speed: the paper frog, skeleton mode, with the muscles' damping."""
-    spec = presets.paper_frog(control_mode="skeleton")
+def damped_frog(spec=None):
+    """servo-speed: the paper frog (or spec), skeleton mode, with the muscles' damping."""
+    spec = presets.paper_frog(control_mode="skeleton") if spec is None else spec
+    spec.control_mode = "skeleton"
     slopes = muscle_torque_speed_slopes(spec)
     spec.joints = [
         dataclasses.replace(
@@ -81,9 +87,9 @@ def damped_frog():
 KNEE_EXTENSORS = ("knee_extensor.L", "knee_extensor.R")
 
 
-def knee_lever_frog(factor: float = 2.0):
-    """knee-lever: the paper frog, muscle mode, knee extensor lever times factor."""
-    spec = presets.paper_frog(control_mode="muscle")
+def knee_lever_frog(factor: float = 2.0, control_mode: str = "muscle"):
+    """knee-lever: the paper frog, knee extensor lever times factor."""
+    spec = presets.paper_frog(control_mode=control_mode)
     joints = {joint.name: joint for joint in spec.joints}
     notes = []
     for index, muscle in enumerate(spec.muscles):
@@ -109,7 +115,19 @@ def knee_lever_frog(factor: float = 2.0):
     return spec, notes
 
 
-VARIANTS = {"servo-speed": (damped_frog, "skeleton"), "knee-lever": (knee_lever_frog, "muscle")}
+def knee_lever_damped_frog():
+    """knee-lever-servo-speed: both changes, skeleton mode (the servo caps and
+    the damping follow the longer knee lever)."""
+    spec, lever_notes = knee_lever_frog(control_mode="skeleton")
+    spec, damping_notes = damped_frog(spec)
+    return spec, lever_notes + damping_notes
+
+
+VARIANTS = {
+    "servo-speed": (damped_frog, "skeleton"),
+    "knee-lever": (knee_lever_frog, "muscle"),
+    "knee-lever-servo-speed": (knee_lever_damped_frog, "skeleton"),
+}
 
 
 def main(argv=None) -> int:
@@ -150,7 +168,7 @@ def main(argv=None) -> int:
         lines.append(f"| {seed} | {m.cumulative_distance_m:.3f} | {m.forward_distance_m:.3f} | "
                      f"{m.jumps} | {m.max_head_height_m:.3f} |")
     table = "\n".join(lines)
-    (arguments.out / "table.md").write_text(table + "\n")
+    (arguments.out / f"table-{arguments.variant}.md").write_text(table + "\n")
     print(table)
     return 0
 
