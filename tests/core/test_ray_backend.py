@@ -7,7 +7,7 @@ process group, which is killed at the end (never `ray stop`, which would stop
 every Ray on the machine). The test clusters run without token authentication
 (RAY_AUTH_MODE=disabled): Ray reads the mode when it is imported, which in
 this process happens at collection, and they listen on loopback only.
-The tests need Ray for this Python; without it they are skipped, saying so.
+Both venvs' requirements pin Ray, so these tests run on both Blender lines.
 """
 
 import json
@@ -22,6 +22,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+# Both venvs' requirements pin Ray: a missing Ray is a broken set-up (run
+# `make setup`), so the import fails this module instead of skipping it.
+import ray
 from frogs import short_frog
 
 from frog_addon import mjcf
@@ -30,20 +34,7 @@ from frog_addon.model import save_spec
 from frog_addon.ray_backend import RayBackend, chunk_bounds, connect
 from frog_addon.run import CHECKPOINT_FILE, EvolutionRun, RunSettings
 
-try:
-    import ray
-except ImportError:
-    ray = None
-
 REPO_ROOT = Path(__file__).resolve().parents[2]
-needs_ray = pytest.mark.skipif(
-    ray is None,
-    reason=f"ray is not installed for this Python ({sys.version.split()[0]}, {sys.executable}): "
-    "the project installs it in .venv-bpy45 only (requirements/bpy45.txt); "
-    "`pip install 'ray[client]==2.60.0'` runs these tests here",
-)
-# Where the requirements pin Ray, a missing Ray is a broken set-up, not a skip.
-RAY_PINNED_HERE = Path(sys.prefix).name == ".venv-bpy45"
 SMALL = RunSettings(
     mode="skeleton",
     n_hidden=4,
@@ -96,8 +87,6 @@ class LoopbackCluster:
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    if ray is None:
-        pytest.skip(needs_ray.kwargs["reason"])
     cluster = LoopbackCluster(tmp_path_factory.mktemp("ray"))
     try:
         connect(cluster.address)
@@ -190,10 +179,7 @@ def test_a_difference_on_every_attempt_fails_the_comparison():
         assert_same_on_some_attempt(off, lambda: usual, lambda: next(later))
 
 
-def test_ray_is_installed_where_the_requirements_pin_it():
-    if not RAY_PINNED_HERE:
-        pytest.skip(f"{sys.prefix} is not .venv-bpy45, whose requirements pin ray")
-    assert ray is not None, "requirements/bpy45.txt pins ray: run `make setup`"
+def test_ray_is_the_version_the_requirements_pin():
     assert ray.__version__ == "2.60.0"
 
 
@@ -221,7 +207,6 @@ def test_ray_options_need_the_ray_backend(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-@needs_ray
 def test_same_fitnesses_as_the_local_backend(cluster, frog):
     spec, compiled = frog
     local = BatchEvaluator(compiled, symmetric=True, nthread=2)
@@ -241,7 +226,6 @@ def test_same_fitnesses_as_the_local_backend(cluster, frog):
         remote.close()
 
 
-@needs_ray
 def test_an_actor_killed_mid_generation_has_its_chunk_rerun(cluster, frog):
     spec, compiled = frog
     local = BatchEvaluator(compiled, symmetric=True, nthread=2)
@@ -271,7 +255,6 @@ def test_an_actor_killed_mid_generation_has_its_chunk_rerun(cluster, frog):
         remote.close()
 
 
-@needs_ray
 def test_actors_on_other_software_are_refused(cluster, frog, monkeypatch):
     import frog_addon.ray_backend as ray_backend
     from frog_addon.ray_backend import RayBackendError
@@ -309,7 +292,6 @@ def local_run(tmp_path_factory):
     return run
 
 
-@needs_ray
 def test_evolution_on_ray_with_a_crashed_actor_equals_the_local_run(
     cluster, tmp_path, local_run
 ):
@@ -391,7 +373,6 @@ def assert_same_comparison(comparison, rows, local_comparison):
             np.testing.assert_array_equal(arrays[name], expected_arrays[name])
 
 
-@needs_ray
 def test_compare_on_ray_gives_the_local_comparison(cluster, tmp_path, local_comparison):
     from frog_addon.compare import Comparison
 
@@ -413,7 +394,6 @@ def kill_own_worker_once(run, marker):
     return on_generation
 
 
-@needs_ray
 def test_compare_with_runs_as_tasks_gives_the_local_comparison_despite_a_killed_worker(
     cluster, tmp_path, local_comparison
 ):
@@ -451,7 +431,6 @@ def test_compare_with_runs_as_tasks_gives_the_local_comparison_despite_a_killed_
     assert before == {path: path.stat().st_mtime_ns for path in comparison.folder.glob("runs/*/*")}
 
 
-@needs_ray
 def test_a_run_whose_worker_dies_more_than_max_retries_times_ends_naming_it(cluster, tmp_path):
     from frog_addon.compare import CompareError, Comparison
     from frog_addon.ray_backend import RayRunTasks
@@ -468,7 +447,6 @@ def test_a_run_whose_worker_dies_more_than_max_retries_times_ends_naming_it(clus
     assert len(history) == 1  # the checkpoint the dead worker wrote, to resume from
 
 
-@needs_ray
 def test_a_run_task_that_does_not_see_the_drivers_folder_says_so(cluster, tmp_path):
     from frog_addon.ray_backend import RayBackendError, evolve_run_task
 
@@ -489,7 +467,6 @@ def test_runs_as_tasks_needs_the_ray_backend_and_no_actor_options(tmp_path, caps
     assert not (tmp_path / "r").exists()
 
 
-@needs_ray
 def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(cluster, tmp_path):
     """The module's last test: it ends the module's cluster. The generations
     evolved on Ray before the loss, then continued locally, equal a run that
