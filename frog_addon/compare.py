@@ -161,6 +161,39 @@ def run_name(mode: str, seed: int) -> str:
     return f"{mode}-seed{seed}"
 
 
+def run_row(mode: str, seed: int, history: list[dict], trajectory,
+            rule: JumpRule | None = None) -> RunRow:
+    """The table line of a finished run from its history and replayed best."""
+    metrics = episode_metrics(trajectory, JumpRule() if rule is None else rule)
+    return RunRow(
+        mode=mode,
+        seed=seed,
+        generations=len(history),
+        evaluations=int(history[-1]["evaluations"]),
+        cumulative_distance_m=metrics.cumulative_distance_m,
+        forward_distance_m=metrics.forward_distance_m,
+        jumps=metrics.jumps,
+        max_head_height_m=metrics.max_head_height_m,
+        airborne_time_s=metrics.airborne_time_s,
+        evolution_s=float(sum(entry["seconds"] for entry in history)),
+    )
+
+
+def finished_run(folder: Path):
+    """(RunRow, trajectory) of any finished, replayed run folder (`evolve`'s
+    or compare's), its mode and seed read from its run.json."""
+    from .trajectory import TRAJECTORY_VERSION, load_trajectory
+
+    settings = _read_json(folder / "run.json").get("settings", {})
+    if not {"mode", "seed", "generations"} <= settings.keys():
+        raise CompareError(f"{folder / 'run.json'}: no run settings (not a run folder?)")
+    history = _finished_history(folder, settings["generations"])
+    if history is None or not _trajectory_is_current(folder, TRAJECTORY_VERSION):
+        raise CompareError(f"{folder}: not a finished, replayed run")
+    trajectory = load_trajectory(folder)
+    return run_row(settings["mode"], settings["seed"], history, trajectory), trajectory
+
+
 def default_spec(mode: str, settings: CompareSettings) -> FrogSpec:
     """The paper frog for `mode`, its episode length as the settings say."""
     from .presets import paper_frog
@@ -382,21 +415,7 @@ class Comparison:
                     missing.append(run_name(mode, seed))
                     continue
                 trajectory = load_trajectory(folder)
-                metrics = episode_metrics(trajectory, self.rule)
-                rows.append(
-                    RunRow(
-                        mode=mode,
-                        seed=seed,
-                        generations=len(done),
-                        evaluations=int(done[-1]["evaluations"]),
-                        cumulative_distance_m=metrics.cumulative_distance_m,
-                        forward_distance_m=metrics.forward_distance_m,
-                        jumps=metrics.jumps,
-                        max_head_height_m=metrics.max_head_height_m,
-                        airborne_time_s=metrics.airborne_time_s,
-                        evolution_s=float(sum(entry["seconds"] for entry in done)),
-                    )
-                )
+                rows.append(run_row(mode, seed, done, trajectory, self.rule))
                 histories[(mode, seed)] = done
                 trajectories[(mode, seed)] = trajectory
         return rows, histories, trajectories, missing

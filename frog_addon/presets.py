@@ -264,17 +264,14 @@ def paper_frog(control_mode: str = "muscle", symmetric: bool = True) -> FrogSpec
     ]
     muscles = []
     for path, name, max_force, tendon_stiffness in muscle_table:
-        rest_length = sum(
-            float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
-            for a, b in zip(path, path[1:], strict=False)
-        )
+        elastic_k, viscous_b = muscle_coefficients(path)
         muscles.append(
             VirtualMuscle(
                 name=name,
                 side="left",
                 path=path,
-                elastic_k_per_m=round(K_PER_LENGTH / rest_length, 9),
-                viscous_b_s_per_m=round(1.0 / (V_MAX_LENGTHS_PER_S * rest_length), 9),
+                elastic_k_per_m=elastic_k,
+                viscous_b_s_per_m=viscous_b,
                 max_force_n=max_force,
                 tendon_stiffness_n_per_m=tendon_stiffness,
             )
@@ -311,3 +308,22 @@ def paper_frog(control_mode: str = "muscle", symmetric: bool = True) -> FrogSpec
         symmetric=symmetric,
         environment=environment,
     )
+
+
+def path_length_m(path) -> float:
+    """Length of a muscle path through its attachment points (reference pose)."""
+    return sum(
+        float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
+        for a, b in zip(path, path[1:], strict=False)
+    )
+
+
+def muscle_coefficients(path) -> tuple[float, float]:
+    """The preset's K (1/m) and B (s/m) for a muscle on `path`, scaled by its
+    rest length l0: K = K_PER_LENGTH / l0, B = 1 / (V_MAX_LENGTHS_PER_S l0)."""
+    rest_length = path_length_m(path)
+    return (
+        round(K_PER_LENGTH / rest_length, 9),
+        round(1.0 / (V_MAX_LENGTHS_PER_S * rest_length), 9),
+    )
+

@@ -43,10 +43,9 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO_ROOT))
 
 from frog_addon import mjcf, presets  # noqa: E402
-from frog_addon.metrics import episode_metrics  # noqa: E402
+from frog_addon.compare import finished_run  # noqa: E402
 from frog_addon.model import AttachmentPoint, save_spec  # noqa: E402
 from frog_addon.run import CHECKPOINT_FILE  # noqa: E402
-from frog_addon.trajectory import load_trajectory  # noqa: E402
 
 
 def muscle_torque_speed_slopes(spec) -> dict[str, float]:
@@ -100,18 +99,12 @@ def knee_lever_frog(factor: float = 2.0, control_mode: str = "muscle"):
         insertion = muscle.path[-1]
         moved = anchor + factor * (np.asarray(insertion.position_m) - anchor)
         path = [*muscle.path[:-1], AttachmentPoint(insertion.body, tuple(float(v) for v in moved))]
-        rest_length = sum(
-            float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
-            for a, b in zip(path, path[1:], strict=False)
-        )
+        elastic_k, viscous_b = presets.muscle_coefficients(path)
         spec.muscles[index] = dataclasses.replace(
-            muscle,
-            path=path,
-            elastic_k_per_m=round(presets.K_PER_LENGTH / rest_length, 9),
-            viscous_b_s_per_m=round(1.0 / (presets.V_MAX_LENGTHS_PER_S * rest_length), 9),
+            muscle, path=path, elastic_k_per_m=elastic_k, viscous_b_s_per_m=viscous_b
         )
         notes.append(f"{muscle.name}: insertion {np.linalg.norm(moved - anchor) * 1000:.1f} mm "
-                     f"from the knee, rest length {rest_length * 1000:.1f} mm")
+                     f"from the knee, rest length {presets.path_length_m(path) * 1000:.1f} mm")
     return spec, notes
 
 
@@ -159,13 +152,12 @@ def main(argv=None) -> int:
                         "--out", str(folder)]
         print("$", " ".join(command[1:]), flush=True)
         subprocess.run(command, cwd=REPO_ROOT, check=True)
-        metrics = episode_metrics(load_trajectory(folder / "trajectory.json"))
-        rows.append((seed, metrics))
+        rows.append(finished_run(folder)[0])
 
     lines = ["| seed | cumulative distance (m) | forward (m) | jumps | max head height (m) |",
              "|---|---|---|---|---|"]
-    for seed, m in rows:
-        lines.append(f"| {seed} | {m.cumulative_distance_m:.3f} | {m.forward_distance_m:.3f} | "
+    for m in rows:
+        lines.append(f"| {m.seed} | {m.cumulative_distance_m:.3f} | {m.forward_distance_m:.3f} | "
                      f"{m.jumps} | {m.max_head_height_m:.3f} |")
     table = "\n".join(lines)
     (arguments.out / f"table-{arguments.variant}.md").write_text(table + "\n")
