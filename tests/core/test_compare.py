@@ -6,6 +6,7 @@ import json
 import sys
 
 import pytest
+from frogs import comparable
 
 from frog_addon import cli
 from frog_addon.compare import CompareError, CompareSettings, Comparison, default_spec
@@ -103,19 +104,25 @@ def test_other_settings_are_refused_naming_the_option(report, capsys):
     assert "trials_per_neuron: saved 2, asked 3" in capsys.readouterr().err
 
 
-def test_an_unfinished_run_is_resumed_and_missing_from_the_report_until_done(tmp_path):
+def comparison_with_a_stopped_run(folder):
+    """A one-seed skeleton comparison whose run stopped after its first
+    generation, as a Ctrl-C would leave it: (comparison, run folder, run)."""
     settings = CompareSettings(
         seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
         episode_steps=10, modes=("skeleton",),
     )  # fmt: skip
-    comparison = Comparison(tmp_path, settings, nthread=1, log=lambda _: None)
-    # a run stopped after its first generation, as a Ctrl-C would leave it
-    folder = comparison.run_folder("skeleton", 1)
+    comparison = Comparison(folder, settings, nthread=1, log=lambda _: None)
+    run_folder = comparison.run_folder("skeleton", 1)
     stopped = EvolutionRun.create(
-        folder, default_spec("skeleton", settings), settings.run_settings("skeleton", 1),
+        run_folder, default_spec("skeleton", settings), settings.run_settings("skeleton", 1),
         nthread=1,
     )  # fmt: skip
     stopped.run(max_generations=1)
+    return comparison, run_folder, stopped
+
+
+def test_an_unfinished_run_is_resumed_and_missing_from_the_report_until_done(tmp_path):
+    comparison, folder, stopped = comparison_with_a_stopped_run(tmp_path)
     first_generation = dict(stopped.history[0])
     comparison.folder.mkdir(exist_ok=True)
     comparison._record_invocation()
@@ -126,8 +133,7 @@ def test_an_unfinished_run_is_resumed_and_missing_from_the_report_until_done(tmp
     assert report.missing == [] and len(report.rows) == 1
     history = json.loads((folder / "checkpoint.json").read_text())["history"]
     assert len(history) == 2
-    first_generation.pop("seconds")
-    assert {k: v for k, v in history[0].items() if k != "seconds"} == first_generation
+    assert comparable(history[:1]) == comparable([first_generation])
 
 
 def test_settings_esp_cannot_run_are_a_clear_error(tmp_path):
@@ -145,17 +151,7 @@ def test_plots_without_matplotlib_name_the_install_command(tmp_path, monkeypatch
 
 
 def test_report_only_evolves_nothing_and_reports_what_is_finished(tmp_path):
-    settings = CompareSettings(
-        seeds=(1,), generations=2, n_hidden=3, subpop_size=4, trials_per_neuron=2,
-        episode_steps=10, modes=("skeleton",),
-    )  # fmt: skip
-    comparison = Comparison(tmp_path, settings, nthread=1, log=lambda _: None)
-    folder = comparison.run_folder("skeleton", 1)
-    stopped = EvolutionRun.create(
-        folder, default_spec("skeleton", settings), settings.run_settings("skeleton", 1),
-        nthread=1,
-    )  # fmt: skip
-    stopped.run(max_generations=1)
+    comparison, folder, stopped = comparison_with_a_stopped_run(tmp_path)
     report = comparison.run(report_only=True)
     assert report.missing == ["skeleton-seed1"]
     assert len(json.loads((folder / "checkpoint.json").read_text())["history"]) == 1

@@ -26,7 +26,7 @@ import pytest
 # Both venvs' requirements pin Ray: a missing Ray is a broken set-up (run
 # `make setup`), so the import fails this module instead of skipping it.
 import ray
-from frogs import short_frog
+from frogs import assert_same_run, comparable, short_frog
 
 from frog_addon import mjcf
 from frog_addon.evaluation import BatchEvaluator
@@ -269,19 +269,6 @@ def test_actors_on_other_software_are_refused(cluster, frog, monkeypatch):
             remote.evaluate(random_genomes(remote, 2))
     finally:
         remote.close()
-
-
-def comparable(history):
-    return [{k: v for k, v in entry.items() if k != "seconds"} for entry in history]
-
-
-def assert_same_run(a, b):
-    assert comparable(a.history) == comparable(b.history)
-    meta_a, arrays_a = a.esp.state_dict()
-    meta_b, arrays_b = b.esp.state_dict()
-    assert meta_a == meta_b
-    for name in arrays_a:
-        np.testing.assert_array_equal(arrays_a[name], arrays_b[name])
 
 
 @pytest.fixture(scope="module")

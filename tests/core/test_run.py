@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from frogs import short_frog
+from frogs import assert_same_run, short_frog
 
 from frog_addon import presets
 from frog_addon.run import (
@@ -29,21 +29,6 @@ SMALL = RunSettings(
     trials_per_neuron=2,
     stagnation_generations=2,
 )
-
-
-
-
-def comparable(history):
-    return [{k: v for k, v in entry.items() if k != "seconds"} for entry in history]
-
-
-def assert_same_run(a, b):
-    assert comparable(a.history) == comparable(b.history)
-    meta_a, arrays_a = a.esp.state_dict()
-    meta_b, arrays_b = b.esp.state_dict()
-    assert meta_a == meta_b
-    for name in arrays_a:
-        np.testing.assert_array_equal(arrays_a[name], arrays_b[name])
 
 
 @pytest.fixture(scope="module")
