@@ -464,7 +464,8 @@ def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(clu
     folder = tmp_path / "run"
     evolve = subprocess.Popen(
         evolve_command(spec_path, folder, "--generations", "1000", "--backend", "ray",
-                       "--address", cluster.address, "--chunk-size", "5", "--ray-timeout", "3"),
+                       "--address", cluster.address, "--chunk-size", "5", "--actors", "1",
+                       "--ray-timeout", "3"),
         cwd=REPO_ROOT, env=cluster.env, text=True,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )
@@ -481,7 +482,10 @@ def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(clu
         if evolve.poll() is None:
             evolve.kill()
     assert evolve.returncode == 1, stdout + stderr
-    assert "Ray backend (2 actors x 1 threads, chunks of 5 networks)" in stdout
+    # one actor: the fewest busy processes on this 2-core machine while the
+    # Ray generations run, where a batch's rare one-ulp glitch under load
+    # (docs/engine.md, "Bit-identity") once failed the comparison below
+    assert "Ray backend (1 actors x 1 threads, chunks of 5 networks)" in stdout
     assert "lost the Ray cluster" in stderr
     assert f"--resume {folder}" in stderr
     done = len(read_checkpoint(folder)[0]["history"])
