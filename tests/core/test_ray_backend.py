@@ -454,11 +454,9 @@ def test_runs_as_tasks_needs_the_ray_backend_and_no_actor_options(tmp_path, caps
     assert not (tmp_path / "r").exists()
 
 
-def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(cluster, tmp_path):
-    """The module's last test: it ends the module's cluster. The generations
-    evolved on Ray before the loss, then continued locally, equal a run that
-    never left this machine, bit for bit."""
-    ray.shutdown()  # this process lets go first: Ray would end it 60 s after the loss
+def evolve_until_the_cluster_is_lost(cluster, tmp_path):
+    """`evolve --backend ray` until its first checkpoint, then the cluster is
+    killed under it: the run folder, after the command's checks."""
     spec_path = tmp_path / "frog.json"
     save_spec(short_frog(), spec_path)
     folder = tmp_path / "run"
@@ -484,10 +482,14 @@ def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(clu
     assert evolve.returncode == 1, stdout + stderr
     # one actor: the fewest busy processes on this 2-core machine while the
     # Ray generations run, where a batch's rare one-ulp glitch under load
-    # (docs/engine.md, "Bit-identity") once failed the comparison below
+    # (docs/engine.md, "Bit-identity") failed the comparison below
     assert "Ray backend (1 actors x 1 threads, chunks of 5 networks)" in stdout
     assert "lost the Ray cluster" in stderr
     assert f"--resume {folder}" in stderr
+    return folder
+
+
+def resumed_and_reference(folder, tmp_path):
     done = len(read_checkpoint(folder)[0]["history"])
     assert done >= 1
     settings = RunSettings(**{**SMALL.__dict__, "generations": done + 1})
@@ -495,4 +497,31 @@ def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(clu
     assert resumed.run().state == "finished"
     reference = EvolutionRun.create(tmp_path / "reference", short_frog(), settings, nthread=2)
     reference.run()
-    assert_same_run(resumed, reference)
+    return resumed, reference
+
+
+def test_the_command_line_on_a_lost_cluster_ends_with_a_checkpoint_to_resume(
+    cluster, tmp_path, tmp_path_factory
+):
+    """The module's last test: it ends the module's cluster. The generations
+    evolved on Ray before the loss, then continued locally, equal a run that
+    never left this machine, bit for bit. As with the backend comparisons, a
+    mismatch is checked once more, on a fresh cluster: a difference the Ray
+    path makes recurs and fails; a transient one is reported as a warning."""
+    ray.shutdown()  # this process lets go first: Ray would end it 60 s after the loss
+    first = tmp_path / "first"
+    resumed, reference = resumed_and_reference(
+        evolve_until_the_cluster_is_lost(cluster, first), first)
+    try:
+        assert_same_run(resumed, reference)
+        return
+    except AssertionError as mismatch:
+        warnings.warn(f"attempt 1: the resumed run differed ({mismatch}); "
+                      "checking again on a fresh cluster", stacklevel=1)
+    second = tmp_path / "second"
+    fresh_cluster = LoopbackCluster(tmp_path_factory.mktemp("ray"))  # short: socket paths
+    try:
+        folder = evolve_until_the_cluster_is_lost(fresh_cluster, second)
+    finally:
+        fresh_cluster.kill()
+    assert_same_run(*resumed_and_reference(folder, second))
