@@ -10,7 +10,9 @@ The controllers are evolved here, with ESP, under the V1 physics: a few
 generations of the paper's ESP (Table 2) per seed; each seed gives its
 final generation's best distinct networks. Evolution is bit-identical, so
 the same preset gives the same controllers on any machine; they are cached
-in out/physics_study/ under a hash of everything they depend on.
+in out/physics_study/ under a hash of everything they depend on. Or they
+come from finished evolution runs (`run_controllers`: the best network of
+each run, and networks of each run's evolved subpopulations).
 """
 
 from __future__ import annotations
@@ -25,7 +27,14 @@ from pathlib import Path
 import numpy as np
 
 from frog_addon.cli.main import preset_spec
-from frog_addon.evolve.run import RunSettings
+from frog_addon.evolve.run import (
+    CHECKPOINT_FILE,
+    EvolutionRun,
+    RunFolderError,
+    RunSettings,
+    read_json,
+    read_run_folder,
+)
 from frog_addon.model.spec import FrogSpec, spec_to_json
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
@@ -133,3 +142,52 @@ def evolved_controllers(
     np.savez(temporary, genomes=controllers.genomes, generation=controllers.generation)
     os.replace(temporary, path)
     return controllers
+
+
+class RunsError(Exception):
+    """The run folders cannot give controllers; the message says what to change."""
+
+
+def run_controllers(folder, spec: FrogSpec, mode: str, per_run: int = 10) -> Controllers:
+    """Controllers from the finished runs in `mode` among the run folders
+    directly under `folder` (sorted by name): `genomes` each run's best
+    network, `generation` the first `per_run` networks of each run's next
+    generation (ESP's ask() on its last checkpoint, in memory: networks of
+    its evolved subpopulations). Every run must be of `spec`, symmetric,
+    with N_HIDDEN hidden units; unfinished runs are left out and named."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise RunsError(f"--runs {folder}: no such folder; give the folder that holds the runs")
+    best, generation, unfinished = [], [], []
+    for run_folder in sorted(p for p in folder.iterdir() if (p / "run.json").is_file()):
+        try:
+            settings, run_spec = read_run_folder(run_folder)
+            if settings.mode != mode:
+                continue
+            # a running run replaces its checkpoint: look at its history first
+            done = len(read_json(run_folder / CHECKPOINT_FILE, "the checkpoint")["history"])
+            if done < settings.generations:
+                unfinished.append(f"{run_folder.name} ({done} of {settings.generations})")
+                continue
+            run = EvolutionRun.resume(run_folder)
+        except RunFolderError as error:
+            raise RunsError(f"{error}; fix or remove that run folder") from None
+        # the model the run evolved on; its control mode is the run's
+        same_model = dataclasses.replace(run_spec, control_mode=spec.control_mode) == spec
+        if not same_model or not settings.symmetric or settings.n_hidden != N_HIDDEN:
+            raise RunsError(
+                f"{run_folder}: not a symmetric run of {N_HIDDEN} hidden units on the study's "
+                f"model ({spec.name}); pass --preset of its model or remove the folder"
+            )
+        best.append(run.best_genome)
+        optimizer = run.optimizer
+        networks = (optimizer.pending or optimizer.ask()).genomes
+        generation.append(networks[:per_run])
+    if unfinished:
+        print(f"{mode}: left out unfinished runs (generations done): {', '.join(unfinished)}")
+    if not best:
+        raise RunsError(
+            f"--runs {folder}: no finished {mode} run in it; wait for the runs to finish "
+            f"or give another folder"
+        )
+    return Controllers(np.stack(best), np.concatenate(generation))

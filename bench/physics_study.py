@@ -25,6 +25,13 @@ cost: the 100 evolved networks through BatchEvaluator (a paper-scale
     generation), median seconds over --repeats rounds (candidates
     interleaved), and the speed against V1 (the settings of 8722dd5).
 
+Controllers: by default evolved by physics_candidates.evolved_controllers
+(the 12 best of 2 seeds' short runs under V1's physics, and the last
+generation of the first). `--runs DIR` takes them from the finished runs in
+DIR's run folders instead (physics_candidates.run_controllers: each run's
+best network, and 10 networks of each run's evolved subpopulations, 100 for
+10 runs), e.g. the 10-seed reproduction's /work/runs/paper10/runs.
+
 Per-network fitness is not a converged quantity: the contacts are chaotic,
 and 8722dd5's own setting differs from the reference by up to 7 % on single
 networks (Spearman about 0.75). The mean over 100 networks converges; it is
@@ -49,8 +56,10 @@ from bench.physics_candidates import (
     REFERENCE,
     V1,
     Candidate,
+    RunsError,
     default_spec,
     evolved_controllers,
+    run_controllers,
 )
 from frog_addon.evolve.trajectory import replay
 from frog_addon.sim import guards
@@ -68,9 +77,9 @@ class Physics:
     fitness: dict[str, np.ndarray]
     """(100,): the last generation's networks."""
     head_paths_m: dict[str, np.ndarray]
-    """(12, frames, 3): the best controllers' head paths."""
+    """(C, frames, 3): the best controllers' head paths."""
     penetration_m: dict[str, float]
-    """Median over the 12 best controllers of their episodes' deepest penetration."""
+    """Median over the best controllers of their episodes' deepest penetration."""
     energy_made_j: dict[str, float]
 
 
@@ -186,6 +195,11 @@ def main() -> None:
         help="indices into physics_candidates.CANDIDATES (default: all; V1 is always timed)",
     )
     parser.add_argument("--no-cost", action="store_true", help="skip the timing")
+    parser.add_argument(
+        "--runs", default=None,
+        help="a folder of finished run folders to take the controllers from (default: evolve "
+        "them, physics_candidates.evolved_controllers)",
+    )
     args = parser.parse_args()
     chosen = CANDIDATES if args.settings is None else [CANDIDATES[i] for i in args.settings]
     timed = [] if args.no_cost else list(dict.fromkeys([V1, *chosen]))
@@ -195,7 +209,20 @@ def main() -> None:
         f"{os.cpu_count()} cores, {nthread} simulation threads, preset {args.preset!r}, "
         f"mujoco {mujoco.__version__}, numpy {np.__version__}"
     )
-    controllers = {mode: evolved_controllers(spec, mode) for mode in MODES}
+    try:
+        controllers = {
+            mode: evolved_controllers(spec, mode) if args.runs is None
+            else run_controllers(args.runs, spec, mode)
+            for mode in MODES
+        }
+    except RunsError as error:
+        raise SystemExit(f"error: {error}") from None
+    print(
+        "controllers: " + ("evolved here (physics_candidates.evolved_controllers)"
+                           if args.runs is None else f"from the runs in {args.runs}") + "; "
+        + ", ".join(f"{m} {len(c.genomes)} best and a generation of {len(c.generation)}"
+                    for m, c in controllers.items())
+    )
     reference = measure(REFERENCE, spec, controllers)
     print(
         f"reference: rest torso {reference.rest['muscle'].torso_height_m * 1000:.2f} / "
