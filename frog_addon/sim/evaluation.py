@@ -20,13 +20,19 @@ One episode, per control step t = 1 .. episode_steps (layout.episode_steps):
 2. the networks' outputs: sigmoid -> muscle activations in [0, 1] (muscle
    mode) or tanh -> servo commands in [-1, 1] (skeleton mode); when
    symmetric, an output drives an actuator and its mirror partner;
-3. layout.substeps physics steps (`Batch.step(nstep=substeps)`), then
-   `Batch.forward(stage=mjSTAGE_VEL)` so that the sensors describe the new
-   state, as `mj_forward` after the steps does for a single MjData. Not
-   `step(..., stage=mjSTAGE_VEL)`: with a persistent batch on 2 threads the
-   next step's reuse of those stages made about one run in four differ in the
-   last bits (seen on the paper frog, muscle mode, asymmetric; the chaotic
-   contacts then turn that into another jump);
+3. layout.substeps physics steps, then the position and velocity stages at
+   the new state, so that the sensors describe it, as `mj_forward` after the
+   steps does for a single MjData: one call,
+   `Batch.step(nstep=substeps, stage=mjSTAGE_VEL)`. Those stages are no
+   extra physics: the persistent batch continues the next step from them
+   (`mj_step2`), so each substep runs them once (MuJoCo's timers count one
+   position stage per physics step), bit-identically to a full `mj_step`.
+   Until issue 15 a separate `Batch.forward(stage=mjSTAGE_VEL)` call did
+   the same work, with a second thread-pool round trip per control step;
+   commit 51fed5b had chosen it when about one run in four of the then
+   flaky bit-identity tests differed in the last bits on 2 threads with the
+   merged call; last-bit differences of that kind were later seen with the
+   separate call too (docs/engine.md, "Batched evaluation, exactly");
 4. fitness += |head - light| (metres), from the head position sensor.
 
 Sharp edges:
@@ -230,16 +236,12 @@ class BatchEvaluator:
             if should_stop is not None and should_stop():
                 return None
             ctrl[:] = io.controls(networks.step(io.inputs(sensordata, qpos)))
-            for advance in (
-                lambda: batch.step(ids, nstep=layout.substeps),
-                lambda: batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL),
-            ):
-                try:
-                    advance()  # `ids` is read when called: diverged ones drop out
-                except mujoco_batch.SimulationError as error:
-                    failed = np.asarray(error.ids, dtype=np.int64)
-                    reasons = [batch.error(int(i)) or str(error) for i in failed]
-                    stop_diverged(failed, step, reasons)
+            try:
+                batch.step(ids, nstep=layout.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            except mujoco_batch.SimulationError as error:
+                failed = np.asarray(error.ids, dtype=np.int64)
+                reasons = [batch.error(int(i)) or str(error) for i in failed]
+                stop_diverged(failed, step, reasons)
             running = ~diverged
             control_steps += int(running.sum())
             bad = running & (
