@@ -8,8 +8,8 @@ temporary folder, one generation per `run.run(max_generations=1)` call, each
 timed whole. Its parts are timed by wrapping the run's own objects (nothing
 in frog_addon changes): the optimizer's ask and tell, the checkpoint
 (`_save_checkpoint`: the .npz, the JSON, their fsyncs and the SHA-256), and
-within `BatchEvaluator.evaluate` the batch calls (`Batch.step`,
-`Batch.forward`), the network step, and the rest of the control loop
+within `BatchEvaluator.evaluate` the batch calls (`Batch.step`, and
+`Batch.forward` where an evaluator calls it), the network step, and the rest of the control loop
 (network inputs, controls, divergence checks, fitness: evaluate less the
 timed parts).
 
@@ -157,8 +157,8 @@ def measure_mode(mode: str, generations: int, nthread: int) -> dict[str, list[tu
 ROWS = (
     ("generation", "generation, whole (run.run(max_generations=1))"),
     ("evaluate", "  evaluate"),
-    ("Batch.step", "    Batch.step(nstep=substeps)"),
-    ("Batch.forward", "    Batch.forward(stage=mjSTAGE_VEL)"),
+    ("Batch.step", "    Batch.step"),
+    ("Batch.forward", "    Batch.forward (evaluators before issue 15)"),
     ("network step", "    network step (ElmanNetworks.step)"),
     ("loop rest", "    rest of the control loop"),
     ("ask", "  ask"),
@@ -198,6 +198,8 @@ def main() -> None:
             ]
         print(f"\n{mode}: seconds per generation, median over {n} (wall / CPU of all threads)")
         for key, label in ROWS:
+            if not parts[key]:
+                continue
             wall = statistics.median(w for w, _ in parts[key])
             cpu = statistics.median(c for _, c in parts[key])
             print(f"  {label:52s} {wall:8.4f} / {cpu:8.4f}")
