@@ -102,6 +102,25 @@ def test_batch_is_reused_and_results_repeat(compiled):
     assert alone.fitness[0] == first.fitness[2]
 
 
+@pytest.mark.parametrize("mode", ["muscle", "skeleton"])
+def test_reading_the_new_state_costs_no_extra_physics_pass(compiled, mode):
+    """The sensors are brought up to the new state with the position and
+    velocity stages, from which the persistent batch continues the next step:
+    one position stage per physics step (and the reset's), counted by MuJoCo."""
+    evaluator = BatchEvaluator(compiled[mode], nthread=2)
+    genomes = np.random.default_rng(4).uniform(
+        -1, 1, (3, 4, evaluator.network_shape(4).genome_length)
+    )
+    result = evaluator.evaluate(genomes)
+    assert result.n_diverged == 0
+    physics_steps = compiled[mode].layout.episode_steps * compiled[mode].layout.substeps
+    for sim in range(3):
+        timer = evaluator._batch.get_data(sim).timer
+        assert timer[mujoco.mjtTimer.mjTIMER_STEP].number == physics_steps
+        assert timer[mujoco.mjtTimer.mjTIMER_POSITION].number == physics_steps + 1
+        assert timer[mujoco.mjtTimer.mjTIMER_VELOCITY].number == physics_steps + 1
+
+
 def test_thread_count_does_not_change_results(compiled):
     genomes = np.random.default_rng(3).uniform(-6, 6, (6, 4, 13 + 4 + 11))
     one = BatchEvaluator(compiled["muscle"], nthread=1).evaluate(genomes)
