@@ -407,6 +407,7 @@ class EvolutionRun:
         if generations is not None and generations != settings.generations:
             settings = replace(settings, generations=generations)
         run = cls(folder, spec, settings, checkpoint, **options)
+        _check_same_model(folder, run)
         if generations is not None:
             document = _read_checked_json(folder / RUN_FILE, "run")
             if document["settings"] != asdict(settings):
@@ -697,6 +698,33 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
     except SpecFormatError as error:
         raise RunFolderError(f"{spec_path}: {error}") from None
     return settings, spec
+
+
+def _check_same_model(folder: Path, run: EvolutionRun) -> None:
+    """Refuse to go on with a run whose model.xml (the MJCF it was evolved on,
+    physics included) differs from what this code builds from its spec.json and
+    mode: e.g. a muscle run started before the per-mode physics (issue 15)."""
+    from ..sim.mjcf import mjcf_differences
+
+    path = folder / MODEL_FILE
+    try:
+        recorded = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RunFolderError(
+            f"{path}: missing (the MJCF the run was evolved on, which going on with the run "
+            "is checked against); restore it, or start a new run"
+        ) from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise RunFolderError(f"{path}: cannot read the run's MJCF: {error}") from None
+    differences = mjcf_differences(recorded, run.compiled.xml)
+    if differences:
+        raise RunFolderError(
+            f"{path}: this version of frog_addon builds another model from the run's "
+            f"spec.json than the one the run was evolved on ({'; '.join(differences)}); a run "
+            "cannot go on, or be replayed, with other physics: go on with the frog_addon "
+            "version that started it, or start a new run on its model (evolve --spec "
+            f"{folder / SPEC_FILE} --mode {run.settings.mode} --out NEW_FOLDER)"
+        )
 
 
 def _load_checkpoint(folder: Path) -> _Checkpoint:

@@ -317,6 +317,68 @@ def write_mjcf(compiled: CompiledFrog, path) -> Path:
     return write_text(path, compiled.xml)
 
 
+# Numbers of two MJCFs this close count as equal in mjcf_differences: the
+# measured values (natural lengths, the floor clearance) are written to 12
+# digits, and their last bits may differ between machines (docs/engine.md).
+_SAME_NUMBER_REL = 1e-9
+_SAME_NUMBER_ABS = 1e-12
+
+
+def mjcf_differences(recorded: str, built: str, limit: int = 4) -> list[str]:
+    """How the MJCF `built` differs from the MJCF `recorded` (a run folder's
+    model.xml), one line per attribute, at most `limit` lines: e.g.
+    "<option> integrator: 'implicitfast' in the run, 'Euler' now". Empty when
+    they are the same model (numbers compared to ~9 digits, see above)."""
+    try:
+        old = list(ET.fromstring(recorded).iter())
+    except ET.ParseError as error:
+        return [f"the recorded MJCF is not readable XML ({error})"]
+    new = list(ET.fromstring(built).iter())
+    found = []
+    for before, now in zip(old, new, strict=False):
+        if (before.tag, before.get("name")) != (now.tag, now.get("name")):
+            found.append(
+                f"the run's model has {_element_label(before)} where this version's has "
+                f"{_element_label(now)}"
+            )
+            break
+        for key in sorted(set(before.attrib) | set(now.attrib)):
+            if not _same_value(before.get(key), now.get(key)):
+                found.append(
+                    f"{_element_label(now)} {key}: {before.get(key)!r} in the run, "
+                    f"{now.get(key)!r} now"
+                )
+    else:
+        if len(old) != len(new):
+            found.append(
+                f"the run's model has {len(old)} elements, this version's {len(new)}"
+            )
+    if len(found) > limit:
+        found = found[:limit] + [f"and {len(found) - limit} more"]
+    return found
+
+
+def _element_label(element) -> str:
+    name = element.get("name")
+    return f"<{element.tag}>" if name is None else f"<{element.tag} name={name!r}>"
+
+
+def _same_value(before: str | None, now: str | None) -> bool:
+    if before == now:
+        return True
+    if before is None or now is None:
+        return False
+    try:
+        old_numbers = [float(v) for v in before.split()]
+        new_numbers = [float(v) for v in now.split()]
+    except ValueError:
+        return False
+    return len(old_numbers) == len(new_numbers) and all(
+        math.isclose(a, b, rel_tol=_SAME_NUMBER_REL, abs_tol=_SAME_NUMBER_ABS)
+        for a, b in zip(old_numbers, new_numbers, strict=True)
+    )
+
+
 def initial_data(compiled: CompiledFrog) -> mujoco.MjData:
     """An MjData reset to the initial keyframe, forward dynamics computed."""
     data = mujoco.MjData(compiled.model)

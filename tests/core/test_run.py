@@ -4,7 +4,7 @@ import hashlib
 import json
 import math
 import threading
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -510,3 +510,52 @@ def test_two_new_runs_into_one_folder_at_once_leave_one_whole_run(tmp_path, monk
     resumed = EvolutionRun.resume(folder)
     assert resumed.settings == other
     assert resumed.run(max_generations=1).generation == 1
+
+
+def test_a_run_does_not_go_on_with_other_physics_than_it_was_evolved_on(
+    tmp_path, monkeypatch, capsys
+):
+    """A muscle run started before the per-mode physics (implicitfast, 10
+    substeps) resumed after it would have gone on silently under Euler at 7:
+    the run's model.xml is compared with what this code builds."""
+    from frog_addon.sim import mjcf
+
+    muscle_run = replace(SMALL, mode="muscle", generations=1)
+    before = {"muscle": mjcf.PhysicsSettings(integrator="implicitfast"),
+              "skeleton": mjcf.PHYSICS["skeleton"]}
+    with monkeypatch.context() as old_code:
+        old_code.setattr(mjcf, "PHYSICS", before)
+        old_code.setitem(mjcf.DEFAULT_SUBSTEPS, "muscle", 10)
+        EvolutionRun.create(tmp_path / "run", short_frog(), muscle_run, nthread=1).run()
+    assert short_frog().environment.substeps is None  # the mode's default
+    files_before = {p.name: p.read_bytes() for p in (tmp_path / "run").iterdir()}
+    with pytest.raises(RunFolderError) as refused:
+        EvolutionRun.resume(tmp_path / "run", generations=2)
+    message = str(refused.value)
+    assert "<option> integrator: 'implicitfast' in the run, 'Euler' now" in message
+    assert ("<option> timestep: '0.0016666666666666666' in the run, '0.0023809523809523807' now"
+            in message)
+    assert "--mode muscle --out NEW_FOLDER" in message
+    with pytest.raises(ValueError, match="another model"):  # the bake refuses too
+        best_trajectory(tmp_path / "run")
+    from frog_addon.cli.main import EXIT_USER_ERROR, main
+
+    assert main(["evolve", "--resume", str(tmp_path / "run")]) == EXIT_USER_ERROR
+    assert "integrator: 'implicitfast' in the run" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in (tmp_path / "run").iterdir()} == files_before
+    # the same code goes on as before
+    with monkeypatch.context() as old_code:
+        old_code.setattr(mjcf, "PHYSICS", before)
+        old_code.setitem(mjcf.DEFAULT_SUBSTEPS, "muscle", 10)
+        EvolutionRun.resume(tmp_path / "run")
+
+
+def test_mjcf_differences_names_attributes_and_ignores_the_last_digits_of_a_measured_value():
+    from frog_addon.sim.mjcf import build_model, mjcf_differences
+
+    xml = build_model(short_frog(), "muscle").xml
+    assert mjcf_differences(xml, xml) == []
+    assert mjcf_differences(xml.replace('pos="5.075 0 ', 'pos="5.07500000000001 0 '), xml) == []
+    moved = mjcf_differences(xml.replace('pos="5.075 0 ', 'pos="5.08 0 '), xml)
+    assert len(moved) == 1 and moved[0].startswith("<site name='light'> pos: '5.08 0 ")
+    assert mjcf_differences("<mujoco", xml)[0].startswith("the recorded MJCF is not readable")
