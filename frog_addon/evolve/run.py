@@ -700,6 +700,17 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
     return settings, spec
 
 
+def read_history(folder) -> list[dict]:
+    """The per-generation history of the run in `folder` (its checkpoint.json,
+    format and checksum checked; RunFolderError otherwise), without loading
+    the algorithm's arrays."""
+    document = _read_checked_json(Path(folder) / CHECKPOINT_FILE, "checkpoint")
+    history = document.get("history")
+    if not isinstance(history, list):
+        raise RunFolderError(f"{Path(folder) / CHECKPOINT_FILE}: no history list")
+    return history
+
+
 def _check_same_model(folder: Path, run: EvolutionRun) -> None:
     """Refuse to go on with a run whose model.xml (the MJCF it was evolved on,
     physics included) differs from what this code builds from its spec.json and

@@ -41,9 +41,11 @@ from pathlib import Path
 import numpy as np
 
 from ..evolve.run import (
+    CHECKPOINT_FILE,
     EvolutionRun,
     RunFolderError,
     RunSettings,
+    read_history,
     read_run_folder,
     trajectory_is_current,
 )
@@ -55,7 +57,10 @@ from .report import Report, RunRow, run_row, summary_markdown, table_csv
 from .settings import CompareError, CompareSettings
 
 COMPARE_FORMAT = "frog_addon.compare"
-COMPARE_VERSION = 1
+COMPARE_VERSION = 2
+# Version 1 (before compare.json carried a SHA-256 of its content) is still
+# read, and written as version 2 by the next invocation.
+READABLE_COMPARE_VERSIONS = (1, 2)
 COMPARE_FILE = "compare.json"
 
 
@@ -68,14 +73,15 @@ def finished_run(folder: Path):
     or compare's), its mode and seed read from its run.json."""
     from ..evolve.trajectory import load_trajectory
 
-    settings = _read_json(folder / "run.json").get("settings", {})
-    if not {"mode", "seed", "generations"} <= settings.keys():
-        raise CompareError(f"{folder / 'run.json'}: no run settings (not a run folder?)")
-    history = _finished_history(folder, settings["generations"])
+    try:
+        settings = read_run_folder(folder)[0]
+    except RunFolderError as error:
+        raise CompareError(str(error)) from None
+    history = _finished_history(folder, settings.generations)
     if history is None or not _trajectory_is_current(folder):
         raise CompareError(f"{folder}: not a finished, replayed run")
     trajectory = load_trajectory(folder)
-    return run_row(settings["mode"], settings["seed"], history, trajectory), trajectory
+    return run_row(settings.mode, settings.seed, history, trajectory), trajectory
 
 
 def default_spec(mode: str, settings: CompareSettings) -> FrogSpec:
@@ -179,8 +185,8 @@ class Comparison:
         for seed in self.settings.seeds:
             for mode in self.settings.modes:
                 generations = self.settings.run_settings(mode, seed).generations
-                path = self.run_folder(mode, seed) / "checkpoint.json"
-                history = _read_json(path).get("history", []) if path.exists() else []
+                folder = self.run_folder(mode, seed)
+                history = _history(folder) if (folder / CHECKPOINT_FILE).exists() else []
                 done += min(len(history), generations)
                 total += generations
         return done, total
@@ -198,9 +204,7 @@ class Comparison:
             "report_only": report_only,
         }
         if path.exists():
-            document = _read_json(path)
-            if document.get("format") != COMPARE_FORMAT:
-                raise CompareError(f"{path}: not a frog_addon comparison; choose another --out")
+            document = _read_compare_file(path)
             saved = CompareSettings.from_json(document["settings"])
             if saved != self.settings:
                 differences = [
@@ -215,6 +219,7 @@ class Comparison:
                     + "); rerun with the saved ones or choose another --out"
                 )
             document["invocations"].append(invocation)
+            document["version"] = COMPARE_VERSION
         else:
             document = {
                 "format": COMPARE_FORMAT,
@@ -222,7 +227,7 @@ class Comparison:
                 "settings": self.settings.to_json(),
                 "invocations": [invocation],
             }
-        files.write_json(path, document)
+        files.write_checked_json(path, document)
 
     def _finish_run(self, mode: str, seed: int, report_only: bool = False) -> bool:
         """Create or resume one run and evolve it to the end; True when it was
@@ -326,20 +331,23 @@ class Comparison:
         rows, histories, trajectories, missing = self.collect()
         written = [self.folder / "table.csv", self.folder / "summary.md"]
         files.write_text(self.folder / "table.csv", table_csv(rows))
-        best_folders = self._copy_best(rows)
+        best_runs = self._copy_best(rows)
         if rows:
             plot_fitness_curves(histories, self.folder / "fitness_curves.png")
             plot_head_trajectories(trajectories, rows, self.folder / "head_trajectories.png")
             written += [self.folder / "fitness_curves.png", self.folder / "head_trajectories.png"]
-        invocations = _read_json(self.folder / COMPARE_FILE)["invocations"]
+        invocations = _read_compare_file(self.folder / COMPARE_FILE)["invocations"]
         files.write_text(
             self.folder / "summary.md",
-            summary_markdown(self.settings, self.rule, invocations, rows, missing, best_folders),
+            summary_markdown(self.settings, self.rule, invocations, rows, missing, best_runs),
         )
         return Report(self.folder, rows, missing, written)
 
-    def _copy_best(self, rows: list[RunRow]) -> dict[str, Path]:
-        """best/<mode>/trajectory.*: the run with the lowest fitness per mode."""
+    def _copy_best(self, rows: list[RunRow]) -> dict[str, str]:
+        """best/<mode>/trajectory.*: the run with the lowest fitness per mode;
+        {mode: that run's folder, relative to the report's}. best/<mode>/source.json
+        names it for a person: nothing reads it back (the copied trajectory
+        carries its own checksums)."""
         best = {}
         for mode in self.settings.modes:
             candidates = [row for row in rows if row.mode == mode]
@@ -351,12 +359,11 @@ class Comparison:
             source = self.run_folder(mode, winner.seed)
             for name in ("trajectory.json", "trajectory.npz"):
                 files.copy_file(source / name, target / name)
+            run = f"runs/{run_name(mode, winner.seed)}"
             files.write_text(
-                target / "source.json",
-                json.dumps({"run": f"runs/{run_name(mode, winner.seed)}", "seed": winner.seed})
-                + "\n",
+                target / "source.json", json.dumps({"run": run, "seed": winner.seed}) + "\n"
             )
-            best[mode] = target
+            best[mode] = run
         return best
 
 
@@ -375,11 +382,17 @@ def machine_text() -> str:
 
 def _finished_history(folder: Path, generations: int) -> list[dict] | None:
     """The run's history when it has `generations` generations, else None."""
-    path = folder / "checkpoint.json"
-    if not path.exists():
+    if not (folder / CHECKPOINT_FILE).exists():
         return None
-    history = _read_json(path).get("history", [])
+    history = _history(folder)
     return history[:generations] if len(history) >= generations else None
+
+
+def _history(folder: Path) -> list[dict]:
+    try:
+        return read_history(folder)
+    except RunFolderError as error:
+        raise CompareError(str(error)) from None
 
 
 def _trajectory_is_current(folder: Path) -> bool:
@@ -389,10 +402,22 @@ def _trajectory_is_current(folder: Path) -> bool:
         raise CompareError(str(error)) from None
 
 
-def _read_json(path: Path) -> dict:
+def _read_compare_file(path: Path) -> dict:
+    """compare.json, its format and (from version 2 on) its checksum checked."""
+    what = "the comparison's settings and invocations"
     try:
-        return files.read_json(path, "a comparison's file")
+        document = files.read_json(path, what)
+        if document.get("format") != COMPARE_FORMAT:
+            raise CompareError(f"{path}: not a frog_addon comparison; choose another --out")
+        if document.get("version") not in READABLE_COMPARE_VERSIONS:
+            raise CompareError(
+                f"{path}: comparison format version {document.get('version')!r} is not one of "
+                f"{READABLE_COMPARE_VERSIONS} (made by another version of frog_addon)"
+            )
+        if document["version"] >= 2:
+            document = files.verified(path, document, what)
     except files.FileFormatError as error:
         raise CompareError(str(error)) from None
+    return document
 
 

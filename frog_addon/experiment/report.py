@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -155,9 +154,10 @@ def mode_test_markdown(rows: list[RunRow]) -> str:
 
 
 def summary_markdown(settings: CompareSettings, rule: JumpRule, invocations: list[dict],
-                     rows, missing, best_folders) -> str:
+                     rows, missing, best_runs: dict[str, str]) -> str:
     """summary.md: the settings, the commands (`invocations`, from compare.json)
-    that made the report, the runs' table and per-mode means, the files."""
+    that made the report, the runs' table and per-mode means, the files;
+    `best_runs`: each mode's best run folder, relative to the report's."""
     lines = [
         "# Skeleton control against muscle control",
         "",
@@ -213,11 +213,10 @@ def summary_markdown(settings: CompareSettings, rule: JumpRule, invocations: lis
             "run thin, each mode's best run thick",
         ]
     lines.append("- `table.csv`: the table above")
-    for mode, folder in best_folders.items():
-        source = json.loads((folder / "source.json").read_text(encoding="utf-8"))
+    for mode, run in best_runs.items():
         lines.append(
             f"- `best/{mode}/trajectory.json` + `.npz`: the best {mode} frog "
-            f"(`{source['run']}`), for the Blender bake"
+            f"(`{run}`), for the Blender bake"
         )
     lines.append("- `runs/<mode>-seed<seed>/`: each run's folder (checkpoints, trajectory)")
     return "\n".join(lines) + "\n"

@@ -129,6 +129,23 @@ def test_other_settings_are_refused_naming_the_option(report, capsys):
     assert "trials_per_neuron: saved 2, asked 3" in capsys.readouterr().err
 
 
+def test_a_hand_edited_compare_json_is_refused_and_nothing_is_written(report, capsys):
+    path = report / "compare.json"
+    intact = path.read_bytes()
+    document = json.loads(intact)
+    assert document["version"] == 2 and len(document["sha256"]) == 64
+    document["invocations"][0]["command"] = "something else"
+    path.write_text(json.dumps(document))
+    before = {p: p.read_bytes() for p in report.rglob("*") if p.is_file()}
+    try:
+        assert cli.main(["compare", *TINY, "--out", str(report), "--report-only"]) == 2
+        err = capsys.readouterr().err
+        assert f"error: {path}: its content does not match its SHA-256" in err
+        assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == before
+    finally:
+        path.write_bytes(intact)
+
+
 def comparison_with_a_stopped_run(folder):
     """A one-seed skeleton comparison whose run stopped after its first
     generation, as a Ctrl-C would leave it: (comparison, run folder, run)."""
