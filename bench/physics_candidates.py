@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from frog_addon.evolve.run import (
     read_json,
     read_run_folder,
 )
+from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, spec_to_json
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
@@ -137,10 +137,8 @@ def evolved_controllers(
             if len(seen) == per_seed:
                 break
     controllers = Controllers(np.stack(chosen), first_generation)
-    CACHE.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_suffix(".tmp.npz")
-    np.savez(temporary, genomes=controllers.genomes, generation=controllers.generation)
-    os.replace(temporary, path)
+    files.make_parent_folder(path)
+    files.write_npz(path, {"genomes": controllers.genomes, "generation": controllers.generation})
     return controllers
 
 
