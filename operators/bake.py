@@ -2,15 +2,24 @@
 ``frog.bake_comparison`` (the best skeleton frog and the best muscle frog
 side by side in a scene of their own) and ``frog.clear_bake``.
 
-The core replays a run's best network where the run has no trajectory yet
-(``evolve/run.py``'s ``best_trajectory``); the adapter (``core_to_blender``)
-writes the keyframes.
+The core replays a run's best network where the run has no trajectory of it
+yet, none or a stale one (``evolve/run.py``'s ``best_trajectory``); the
+adapter (``core_to_blender``) writes the keyframes. A run folder the core
+refuses (a missing, damaged or hand-edited file, a run evolved on other
+physics, one whose simulations nearly all diverged) is reported as the
+operator's error, with the core's message, and nothing is baked.
 """
 
 import bpy
 from bpy.props import StringProperty
 
 from ..adapters import blender_to_core, core_to_blender
+
+# What reading a run folder raises for a user's file (the message names it):
+# RunFolderError, TrajectoryFormatError, SpecFormatError and ModelError are
+# ValueErrors, FolderBusyError and the file system's errors OSErrors. Anything
+# else is a bug and keeps its traceback.
+RUN_FOLDER_ERRORS = (ValueError, OSError)
 
 
 class FROG_OT_bake(bpy.types.Operator):
@@ -35,7 +44,7 @@ class FROG_OT_bake(bpy.types.Operator):
             summary = core_to_blender.bake_trajectory(
                 context, trajectory, spec, context.scene.frog_jump.evolution.fps_mode
             )
-        except (core_to_blender.BakeError, ValueError, OSError) as error:
+        except (core_to_blender.BakeError, *RUN_FOLDER_ERRORS) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         self.report({"INFO"}, f"Baked {summary['bodies']} bodies and {summary['muscles']}"
@@ -72,7 +81,7 @@ class FROG_OT_bake_comparison(bpy.types.Operator):
                 return {"CANCELLED"}
             try:
                 trajectory, spec = best_trajectory(folder)
-            except (ValueError, OSError) as error:
+            except RUN_FOLDER_ERRORS as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}
             if trajectory.mode != mode:

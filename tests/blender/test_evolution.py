@@ -244,6 +244,55 @@ def test_bake_replays_again_when_the_trajectory_is_of_an_earlier_best(addon, tmp
     assert baked.genome_sha256 != stale.genome_sha256
 
 
+def refusal(operator, **arguments) -> str:
+    """The ERROR report of an operator that refused: in background mode bpy
+    raises it as a RuntimeError; an exception escaping the operator would
+    carry its traceback instead."""
+    try:
+        result = operator(**arguments)
+    except RuntimeError as error:
+        assert "Traceback" not in str(error), error
+        return str(error)
+    raise AssertionError(f"accepted ({result})")
+
+
+def test_bake_reports_a_damaged_or_changed_run_folder_as_an_error(addon, tmp_path):
+    tiny_frog(tmp_path, generations=1)
+    assert bpy.ops.frog.evolve_start(name="damaged") == {"FINISHED"}
+    folder = tmp_path / "frog_frog_runs" / "damaged"
+    intact = {p.name: p.read_bytes() for p in folder.iterdir()}
+
+    def bake_both():
+        return (refusal(bpy.ops.frog.bake, run_folder=str(folder)),
+                refusal(bpy.ops.frog.bake_comparison, skeleton_run=str(folder),
+                        muscle_run=str(folder)))
+
+    # a hand edit of the checkpoint (RunFolderError)
+    checkpoint = json.loads((folder / "checkpoint.json").read_text())
+    checkpoint["history"][0]["best_fitness_so_far"] = 1.0
+    (folder / "checkpoint.json").write_text(json.dumps(checkpoint))
+    damaged = {p.name: p.read_bytes() for p in folder.iterdir()}
+    for message in bake_both():
+        assert "checkpoint.json: its content does not match its SHA-256" in message, message
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == damaged
+    (folder / "checkpoint.json").write_bytes(intact["checkpoint.json"])
+    # a run evolved on other physics than this code builds (no trajectory yet)
+    (folder / "trajectory.json").unlink()
+    model = intact["model.xml"].decode()
+    integrator = "implicitfast" if 'integrator="Euler"' in model else "Euler"
+    (folder / "model.xml").write_text(
+        model.replace('integrator="Euler"', f'integrator="{integrator}"', 1)
+        .replace('integrator="implicitfast"', f'integrator="{integrator}"', 1)
+    )
+    for message in bake_both():
+        assert "builds another model from the run's spec.json" in message, message
+        assert "integrator" in message, message
+    assert not (folder / "trajectory.json").exists()
+    # put back, the run bakes again
+    (folder / "model.xml").write_bytes(intact["model.xml"])
+    assert bpy.ops.frog.bake(run_folder=str(folder)) == {"FINISHED"}
+
+
 def test_render_writes_the_frames_and_the_video_it_promises(addon, tmp_path):
     scene = tiny_frog(tmp_path, generations=1)
     assert bpy.ops.frog.evolve_start(name="render") == {"FINISHED"}
