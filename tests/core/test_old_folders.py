@@ -1,0 +1,123 @@
+"""Folders written by commit d344828 (tests/fixtures/d344828: run.json and
+checkpoint.json of format version 1, trajectories of version 2, compare.json
+of version 1, none with a checksum) keep working: they resume, replay, report
+and load as examples, and the next write gives them their checksums.
+
+The bit-for-bit comparisons with d344828's own numbers hold on the numerics
+that made the fixture (docs/engine.md, "What remains machine-dependent"), as
+docs/results.md's check and the shipped example runs do."""
+
+import hashlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+from frog_addon.cli.main import main
+from frog_addon.evolve.example_runs import load_example
+from frog_addon.evolve.run import (
+    EvolutionRun,
+    best_trajectory,
+    read_run_folder,
+    trajectory_is_current,
+)
+from frog_addon.evolve.trajectory import load_trajectory, read_trajectory_meta
+from frog_addon.experiment.compare import Comparison
+from frog_addon.experiment.settings import CompareSettings
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "d344828"
+
+
+def copied(name: str, tmp_path: Path) -> Path:
+    return Path(shutil.copytree(FIXTURES / name, tmp_path / name))
+
+
+def versions(folder: Path) -> dict[str, int]:
+    return {
+        name: json.loads((folder / name).read_text())["version"]
+        for name in ("run.json", "checkpoint.json", "trajectory.json")
+    }
+
+
+def replayed_after_the_checkpoint(folder: Path, after: bool) -> None:
+    """Set the file times d344828's rule reads (the trajectory saved after the
+    last checkpoint, or before it); a checkout or copy keeps no order."""
+    checkpoint = (folder / "checkpoint.json").stat().st_mtime
+    os.utime(folder / "trajectory.json", (checkpoint, checkpoint + (10 if after else -10)))
+
+
+def test_a_d344828_run_resumes_as_d344828_continued_it_and_gets_checksums(tmp_path):
+    folder = copied("run", tmp_path)
+    assert versions(folder) == {"run.json": 1, "checkpoint.json": 1, "trajectory.json": 2}
+    expected = json.loads((FIXTURES / "continued.json").read_text())
+    run = EvolutionRun.resume(folder, generations=3, nthread=1)
+    assert run.run().state == "finished"
+    assert [{k: v for k, v in entry.items() if k != "seconds"} for entry in run.history] == (
+        expected["history"]
+    )
+    genome = run.best_genome.astype("float64")
+    assert list(genome.shape) == expected["best_genome_shape"]
+    assert hashlib.sha256(genome.tobytes()).hexdigest() == expected["best_genome_float64_sha256"]
+    # the writes of the resume gave run.json and checkpoint.json their checksums
+    for name in ("run.json", "checkpoint.json"):
+        document = json.loads((folder / name).read_text())
+        assert document["version"] == 2 and len(document["sha256"]) == 64, name
+    assert read_run_folder(folder)[0].generations == 3
+    # the old trajectory shows generation 2's best, older than the checkpoint now:
+    # replaying writes one of version 3, tied to the new best network
+    assert not trajectory_is_current(folder)
+    trajectory, _ = best_trajectory(folder)
+    assert trajectory.fitness == run.best_fitness
+    assert read_trajectory_meta(folder)["version"] == 3 and trajectory_is_current(folder)
+
+
+def test_a_d344828_trajectory_is_current_by_d344828s_rule(tmp_path):
+    folder = copied("run", tmp_path)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    replayed_after_the_checkpoint(folder, after=True)
+    assert trajectory_is_current(folder)
+    trajectory, _ = best_trajectory(folder)  # read as it is: nothing written
+    assert trajectory.genome_sha256 is None and trajectory.fitness == load_trajectory(
+        FIXTURES / "run"
+    ).fitness
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    replayed_after_the_checkpoint(folder, after=False)  # as --resume --no-replay left it
+    assert not trajectory_is_current(folder)
+    replayed, _ = best_trajectory(folder)
+    assert replayed.fitness == trajectory.fitness and replayed.genome_sha256 is not None
+
+
+def test_the_cli_replays_and_resumes_a_d344828_run(tmp_path, capsys):
+    folder = copied("run", tmp_path)
+    assert main(["replay", str(folder)]) == 0
+    assert "replayed the best network" in capsys.readouterr().out
+    assert main(["evolve", "--resume", str(folder), "--generations", "3", "--threads", "1"]) == 0
+    assert versions(folder) == {"run.json": 2, "checkpoint.json": 2, "trajectory.json": 3}
+
+
+def test_a_d344828_example_replays_to_its_recorded_fitness(tmp_path):
+    example = load_example(copied("example", tmp_path))
+    assert example.replay().fitness == example.fitness
+    run = EvolutionRun.resume(copied("run", tmp_path), nthread=1)
+    assert example.fitness == run.best_fitness
+
+
+def test_a_d344828_comparison_reports_and_gets_its_checksum(tmp_path, capsys):
+    folder = copied("compare", tmp_path)
+    for run in (folder / "runs").iterdir():
+        replayed_after_the_checkpoint(run, after=True)
+    document = json.loads((folder / "compare.json").read_text())
+    assert document["version"] == 1 and "sha256" not in document
+    arguments = ["compare", "--seeds", "1", "--generations", "1", "--subpop-size", "4",
+                 "--trials", "2", "--hidden", "3", "--episode-steps", "10", "--threads", "1",
+                 "--out", str(folder), "--report-only"]  # fmt: skip
+    assert main(arguments) == 0
+    assert "(2 runs)" in capsys.readouterr().out
+    document = json.loads((folder / "compare.json").read_text())
+    assert document["version"] == 2 and len(document["invocations"]) == 2
+    # read back with its checksum, by the next invocation
+    settings = CompareSettings.from_json(document["settings"])
+    report = Comparison(folder, settings, nthread=1, log=lambda _: None).run(report_only=True)
+    assert len(report.rows) == 2 and report.missing == []
+    for run in (folder / "runs").iterdir():  # current by d344828's rule: not replayed again
+        assert json.loads((run / "trajectory.json").read_text())["version"] == 2
