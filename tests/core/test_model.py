@@ -7,6 +7,7 @@ import dataclasses
 import errno
 import json
 import os
+import re
 
 import mujoco
 import numpy as np
@@ -535,7 +536,9 @@ def test_a_model_that_validates_exports_and_simulates(spec):
             build_model(spec)
         return
     compiled = build_model(spec)
-    assert "nan" not in compiled.xml.lower() and "inf" not in compiled.xml.lower()
+    # every written number is finite (names are the user's: an eye may be "INF")
+    numbers = re.sub(r'name="[^"]*"', "", compiled.xml).lower()
+    assert "nan" not in numbers and "inf" not in numbers
     data = mujoco.MjData(compiled.model)
     mujoco.mj_resetDataKeyframe(compiled.model, data, compiled.layout.initial_key)
     mujoco.mj_forward(compiled.model, data)
