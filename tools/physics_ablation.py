@@ -16,10 +16,18 @@ candidate of bench/physics_candidates.py, seed by seed:
     python -m tools.physics_ablation example reports/physics-v1/v1-muscle-seed3.npz \
         --commit d344828 --out examples/runs/paper-muscle-gait
 
-`replay` runs evolved networks (a .npz written here, or a run folder's best)
-under each candidate and the converged reference of frog_addon/sim/guards.py
-(40 substeps, implicitfast, tolerance 1e-12), to tell which physics a gait
-evolved under survives the converged physics. `example` ships such a network
+    python -m tools.physics_ablation replay --every-candidate --mode muscle \
+        docs/results/physics-v1/v1-muscle-seed3.npz \
+        docs/results/physics-v1/v1-muscle-seed4.npz docs/results/physics-v1/v1-muscle-seed5.npz
+
+`replay` runs evolved networks (a .npz written here, or the best of a run
+folder of today's physics) under the default, v1 and the converged reference
+of frog_addon/sim/guards.py (40 substeps, implicitfast, tolerance 1e-12), to
+tell which physics a gait evolved under survives the converged physics;
+`--every-candidate` under every candidate of bench/physics_candidates.py,
+with the gait bound of docs/model.md ("Physics settings"): each network that
+jumps GAIT_JUMPS times or more under the reference does so under the
+candidate. `example` ships such a network
 as an example run (evolve/example_runs.py: `save_network_example`), recorded
 with its replay's fitness on the shipped physics.
 
@@ -39,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.physics_candidates import REFERENCE, V1, Candidate
+from bench.physics_candidates import CANDIDATES, REFERENCE, V1, Candidate
 from frog_addon.evolve.run import RunSettings
 from frog_addon.evolve.trajectory import replay
 from frog_addon.model import files
@@ -50,10 +58,18 @@ from frog_addon.sim.metrics import episode_metrics
 from frog_addon.sim.variants import preset
 
 
+# The physics candidates by a short key (c0, c1, ...: their index in
+# bench/physics_candidates.CANDIDATES), with their descriptions.
+CANDIDATE_NAMES = {f"c{index}": candidate.name for index, candidate in enumerate(CANDIDATES)}
+
+
 def build(candidate: str, spec: FrogSpec, mode: str) -> mjcf.CompiledFrog:
-    """The frog compiled under `candidate` ("default" or "v1")."""
+    """The frog compiled under `candidate`: "default", "v1", "reference" or a
+    CANDIDATE_NAMES key."""
     if candidate == "default":
         return mjcf.build_model(spec, mode)
+    if candidate in CANDIDATE_NAMES:
+        return CANDIDATES[int(candidate[1:])].build(spec, mode)
     chosen: Candidate = {"v1": V1, "reference": REFERENCE}[candidate]
     return chosen.build(spec, mode)
 
@@ -76,24 +92,69 @@ def evolve(compiled: mjcf.CompiledFrog, settings: RunSettings, nthread: int = 0)
             "generation_best": history}
 
 
-def replay_table(mode: str, preset_name: str, sources: list[Path]) -> list[str]:
-    """Markdown rows: each network's metrics under default, v1 and reference physics."""
+# A network jumps in the paper's sense when it jumps this often in an episode
+# (issue 11: "5 or more times per episode").
+GAIT_JUMPS = 5
+
+
+def _genome(source: Path) -> np.ndarray:
     from frog_addon.evolve.run import EvolutionRun
 
+    if source.is_dir():
+        return EvolutionRun.resume(source, nthread=1).best_genome
+    with np.load(source, allow_pickle=False) as arrays:
+        return arrays["genome"]
+
+
+def replay_metrics(mode: str, preset_name: str, sources: list[Path],
+                   candidates: list[str]) -> dict[str, list]:
+    """Each candidate's episode metrics of each source's network."""
     spec = preset(preset_name, control_mode=mode)
-    compiled = {name: build(name, spec, mode) for name in ("default", "v1", "reference")}
-    rows = ["| network | physics | cumulative distance (m) | forward (m) | jumps |",
-            "|---|---|---|---|---|"]
-    for source in sources:
-        if source.is_dir():
-            genome = EvolutionRun.resume(source, nthread=1).best_genome
-        else:
-            with np.load(source, allow_pickle=False) as arrays:
-                genome = arrays["genome"]
-        for name, frog in compiled.items():
-            metrics = episode_metrics(replay(frog, genome, True))
-            rows.append(f"| {source.name} | {name} | {metrics.cumulative_distance_m:.3f} | "
-                        f"{metrics.forward_distance_m:.3f} | {metrics.jumps} |")
+    genomes = [_genome(source) for source in sources]
+    table = {}
+    for name in candidates:
+        frog = build(name, spec, mode)
+        table[name] = [episode_metrics(replay(frog, genome, True)) for genome in genomes]
+    return table
+
+
+def gait_kept(metrics: list, reference: list) -> bool:
+    """The gait bound (docs/model.md, "Physics settings"): every network that
+    jumps GAIT_JUMPS times or more under the converged reference does so here."""
+    return all(m.jumps >= GAIT_JUMPS for m, r in zip(metrics, reference, strict=True)
+               if r.jumps >= GAIT_JUMPS)
+
+
+def replay_table(mode: str, preset_name: str, sources: list[Path],
+                 every_candidate: bool = False) -> list[str]:
+    """Markdown rows: each network's metrics under default, v1 and reference
+    physics, or (`every_candidate`) one row per physics candidate of
+    bench/physics_candidates.py with every network's
+    fitness / forward / jumps and the gait bound's verdict."""
+    if not every_candidate:
+        table = replay_metrics(mode, preset_name, sources, ["default", "v1", "reference"])
+        rows = ["| network | physics | cumulative distance (m) | forward (m) | jumps |",
+                "|---|---|---|---|---|"]
+        for index, source in enumerate(sources):
+            for name, metrics in table.items():
+                m = metrics[index]
+                rows.append(f"| {source.name} | {name} | {m.cumulative_distance_m:.3f} | "
+                            f"{m.forward_distance_m:.3f} | {m.jumps} |")
+        return rows
+    names = ["default", *CANDIDATE_NAMES, "reference"]
+    table = replay_metrics(mode, preset_name, sources, names)
+    reference = table["reference"]
+    rows = ["| physics | " + " | ".join(source.stem for source in sources)
+            + f" | mean |fitness - reference's| | gait kept (>= {GAIT_JUMPS} jumps) |",
+            "|---|" + "---|" * (len(sources) + 2)]
+    for name, metrics in table.items():
+        cells = [f"{m.cumulative_distance_m:.1f} / {m.forward_distance_m:.2f} / {m.jumps}"
+                 for m in metrics]
+        gap = np.mean([abs(m.cumulative_distance_m - r.cumulative_distance_m)
+                       for m, r in zip(metrics, reference, strict=True)])
+        label = CANDIDATE_NAMES.get(name, name)
+        rows.append(f"| {label} | " + " | ".join(cells) + f" | {gap:.1f} | "
+                    f"{'yes' if gait_kept(metrics, reference) else 'no'} |")
     return rows
 
 
@@ -136,9 +197,12 @@ def main(argv=None) -> int:
         parser = argparse.ArgumentParser(description="replay evolved networks under each physics")
         parser.add_argument("--mode", choices=mjcf.CONTROL_MODES, default="muscle")
         parser.add_argument("--preset", default="paper")
+        parser.add_argument("--every-candidate", action="store_true",
+                            help="one row per physics candidate, with the gait bound")
         parser.add_argument("sources", type=Path, nargs="+", help=".npz files or run folders")
         arguments = parser.parse_args(argv[1:])
-        print("\n".join(replay_table(arguments.mode, arguments.preset, arguments.sources)))
+        print("\n".join(replay_table(arguments.mode, arguments.preset, arguments.sources,
+                                     arguments.every_candidate)))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("candidate", choices=("default", "v1"))

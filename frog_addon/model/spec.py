@@ -177,8 +177,8 @@ class Environment:
     the paper's static coefficient 0.8: it is what limits the grip of a foot
     pushing off, which is what a jump needs (docs/model.md says more).
     The physics step is `control_step_s / substeps`; `substeps` None takes
-    the control mode's own (`mjcf.DEFAULT_SUBSTEPS`: the muscle frog needs
-    fewer than the servo frog, docs/model.md "Physics settings").
+    the control mode's own (`mjcf.DEFAULT_SUBSTEPS`, docs/model.md
+    "Physics settings").
     """
 
     gravity_m_s2: float = 9.8

@@ -123,15 +123,18 @@ class PhysicsSettings:
 
 # The settings each control mode gets, chosen by bench/physics_study.py
 # (docs/model.md, "Physics settings"): per mode the cheapest inside the
-# bounds of guards.py. Muscles: MuJoCo's defaults (Euler: the muscles'
-# velocity term explicit, joint damping implicit), closer to the converged
-# reference than implicitfast at 7 substeps, and cheaper. Servos: implicitfast
-# (with Euler their explicit damping makes a free-floating frog's limbs
-# jitter at any of these steps), and 10 substeps (at fewer, implicitfast's
-# feet sink more than 1 mm deeper than the reference's).
+# bounds of guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
+# the muscles' velocity term explicit, joint damping implicit) at 10 substeps,
+# the closest setting to the converged reference on paper-scale evolved
+# controllers; at 7 (issue 15's first choice) a jumping gait that the
+# reference keeps fell from 8 jumps to 3. Servos: implicitfast (with Euler
+# their explicit damping makes a free-floating frog's limbs jitter), and 10
+# substeps (at fewer, implicitfast's feet sink more than 1 mm deeper than the
+# reference's).
 PHYSICS = {"muscle": PhysicsSettings(), "skeleton": PhysicsSettings(integrator="implicitfast")}
-# Physics substeps per control step where the spec leaves them unset.
-DEFAULT_SUBSTEPS = {"muscle": 7, "skeleton": 10}
+# Physics substeps per control step where the spec leaves them unset: both
+# modes step at 1/600 s.
+DEFAULT_SUBSTEPS = {"muscle": 10, "skeleton": 10}
 
 
 class MJCFBuildError(RuntimeError):

@@ -516,8 +516,8 @@ def test_a_run_does_not_go_on_with_other_physics_than_it_was_evolved_on(
     tmp_path, monkeypatch, capsys
 ):
     """A muscle run started before the per-mode physics (implicitfast, 10
-    substeps) resumed after it would have gone on silently under Euler at 7:
-    the run's model.xml is compared with what this code builds."""
+    substeps) resumed after it would have gone on silently under Euler: the
+    run's model.xml is compared with what this code builds."""
     from frog_addon.sim import mjcf
 
     muscle_run = replace(SMALL, mode="muscle", generations=1)
@@ -533,8 +533,7 @@ def test_a_run_does_not_go_on_with_other_physics_than_it_was_evolved_on(
         EvolutionRun.resume(tmp_path / "run", generations=2)
     message = str(refused.value)
     assert "<option> integrator: 'implicitfast' in the run, 'Euler' now" in message
-    assert ("<option> timestep: '0.0016666666666666666' in the run, '0.0023809523809523807' now"
-            in message)
+    assert "timestep" not in message  # both step at 1/600 s
     assert "--mode muscle --out NEW_FOLDER" in message
     with pytest.raises(ValueError, match="another model"):  # the bake refuses too
         best_trajectory(tmp_path / "run")
