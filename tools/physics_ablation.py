@@ -57,7 +57,6 @@ from frog_addon.sim.evaluation import BatchEvaluator
 from frog_addon.sim.metrics import episode_metrics
 from frog_addon.sim.variants import preset
 
-
 # The physics candidates by a short key (c0, c1, ...: their index in
 # bench/physics_candidates.CANDIDATES), with their descriptions.
 CANDIDATE_NAMES = {f"c{index}": candidate.name for index, candidate in enumerate(CANDIDATES)}

@@ -22,7 +22,7 @@ refused, never shown as the example.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -65,16 +65,22 @@ class ExampleRun:
     def replay(self):
         """The network's episode as a `trajectory.Trajectory`, checked to give
         the recorded fitness to the last bit."""
-        from ..sim.mjcf import build_model
+        from ..sim.mjcf import build_model, substeps
         from .trajectory import replay
 
         trajectory = replay(build_model(self.spec, self.settings.mode), self.genome,
                             self.settings.symmetric)
         if trajectory.fitness != self.fitness:
+            hint = ("this MuJoCo or numpy computes differently from the one that made the "
+                    "example (docs/engine.md, floating-point portability)")
+            if self.spec.environment.substeps is None and self.settings.mode == "muscle":
+                hint = (f"if it was made before the muscle frog's physics step changed (7 "
+                        f"substeps then, {substeps(self.spec, 'muscle')} now), set "
+                        f'"substeps": 7 in the "environment" of {self.folder / SPEC_FILE}; '
+                        f"otherwise {hint}")
             raise ExampleError(
                 f"{self.folder}: the replay's fitness {trajectory.fitness!r} is not the recorded "
-                f"{self.fitness!r}; this MuJoCo or numpy computes differently from the one that "
-                "made the example (docs/engine.md, floating-point portability)"
+                f"{self.fitness!r}; {hint}"
             )
         return trajectory
 
@@ -111,9 +117,15 @@ def save_network_example(folder, spec: FrogSpec, settings: RunSettings, genome: 
 
 def _write_example(folder, spec: FrogSpec, settings: RunSettings, genome: np.ndarray,
                    fitness: float, description: str, source: dict) -> Path:
+    from ..sim.mjcf import substeps
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    save_spec(spec, folder / SPEC_FILE)
+    # The physics step written out, so that a later default cannot change
+    # what the example replays to.
+    stepped = replace(spec, environment=replace(
+        spec.environment, substeps=substeps(spec, settings.mode)))
+    save_spec(stepped, folder / SPEC_FILE)
     files.write_npz(folder / NETWORK_FILE, {"genome": genome})
     files.write_json(
         folder / EXAMPLE_FILE,

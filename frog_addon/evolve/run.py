@@ -697,7 +697,26 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
         spec = load_spec(spec_path)
     except SpecFormatError as error:
         raise RunFolderError(f"{spec_path}: {error}") from None
-    return settings, spec
+    return settings, _with_recorded_substeps(folder, spec, settings.mode)
+
+
+def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str) -> FrogSpec:
+    """`spec` stepped as the run was evolved: a spec that leaves the substeps
+    to the mode's default gets those its model.xml records, so that a run
+    started before a default changed (the muscle frog's 7 substeps up to
+    issue 11) goes on, replays and bakes on its own physics."""
+    from ..sim import mjcf
+
+    if spec.environment.substeps is not None:
+        return spec
+    try:
+        recorded = (folder / MODEL_FILE).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return spec  # going on with the run checks the file and says what is wrong
+    substeps = mjcf.recorded_substeps(recorded, spec.environment.control_step_s)
+    if substeps is None or substeps == mjcf.substeps(spec, mode):
+        return spec
+    return replace(spec, environment=replace(spec.environment, substeps=substeps))
 
 
 def read_history(folder) -> list[dict]:

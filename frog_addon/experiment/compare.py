@@ -52,6 +52,7 @@ from ..evolve.run import (
 from ..model import files
 from ..model.spec import FrogSpec, spec_to_json
 from ..sim.metrics import JumpRule
+from ..sim.mjcf import substeps
 from .plots import plot_fitness_curves, plot_head_trajectories
 from .report import Report, RunRow, run_row, summary_markdown, table_csv
 from .settings import CompareError, CompareSettings
@@ -227,6 +228,14 @@ class Comparison:
                 "settings": self.settings.to_json(),
                 "invocations": [invocation],
             }
+        # every existing run is checked before anything is written: a refused
+        # comparison leaves its folder as it was
+        for seed in self.settings.seeds:
+            for mode in self.settings.modes:
+                folder = self.run_folder(mode, seed)
+                if (folder / "run.json").exists():
+                    self._check_saved(folder, default_spec(mode, self.settings),
+                                      self.settings.run_settings(mode, seed), report_only)
         files.write_checked_json(path, document)
 
     def _finish_run(self, mode: str, seed: int, report_only: bool = False) -> bool:
@@ -239,7 +248,7 @@ class Comparison:
         if report_only and _finished_history(folder, settings.generations) is None:
             return False
         spec = default_spec(mode, self.settings)
-        run = self._open(folder, spec, settings)
+        run = self._open(folder, spec, settings, report_only)
         name = run_name(mode, seed)
         if run.optimizer.generation < settings.generations:
             self.log(
@@ -258,7 +267,8 @@ class Comparison:
         self.log(f"{name}: finished, best fitness {run.best_fitness:.2f}")
         return True
 
-    def _open(self, folder: Path, spec: FrogSpec, settings: RunSettings) -> EvolutionRun:
+    def _open(self, folder: Path, spec: FrogSpec, settings: RunSettings,
+              report_only: bool = False) -> EvolutionRun:
         if not (folder / "run.json").exists():
             try:
                 return EvolutionRun.create(
@@ -266,6 +276,20 @@ class Comparison:
                 )
             except ValueError as error:  # ESP's settings checks (e.g. subpopulation size)
                 raise CompareError(str(error)) from None
+        self._check_saved(folder, spec, settings, report_only)
+        try:
+            return EvolutionRun.resume(
+                folder,
+                generations=settings.generations,
+                nthread=self.nthread,
+                backend=self.backend,
+            )
+        except RunFolderError as error:
+            raise CompareError(str(error)) from None
+
+    def _check_saved(self, folder: Path, spec: FrogSpec, settings: RunSettings,
+                     report_only: bool) -> None:
+        """CompareError unless the run in `folder` is one of this comparison's."""
         try:
             saved_settings, saved_spec = read_run_folder(folder)
         except RunFolderError as error:
@@ -277,20 +301,24 @@ class Comparison:
                 f"wants {asdict(settings)}; remove the folder or choose another --out"
             )
         if spec_to_json(saved_spec) != spec_to_json(spec):
-            raise CompareError(
-                f"{folder / 'spec.json'}: the run's model differs from today's preset "
-                f"{self.settings.preset!r} (it changed since the run started, or the run "
-                "used another preset); choose another --out"
-            )
-        try:
-            return EvolutionRun.resume(
-                folder,
-                generations=settings.generations,
-                nthread=self.nthread,
-                backend=self.backend,
-            )
-        except RunFolderError as error:
-            raise CompareError(str(error)) from None
+            # read_run_folder gives a run the physics step its model.xml records
+            stepped = replace(saved_spec, environment=replace(
+                saved_spec.environment, substeps=spec.environment.substeps))
+            if spec_to_json(stepped) == spec_to_json(spec):
+                if not report_only:
+                    raise CompareError(
+                        f"{folder}: the run was evolved at {saved_spec.environment.substeps} "
+                        f"physics substeps per control step (the default when it started; "
+                        f"{substeps(spec, settings.mode)} now), so new runs would not be "
+                        "comparable with it; choose another --out, or report the comparison "
+                        "as it is with --report-only"
+                    )
+            else:
+                raise CompareError(
+                    f"{folder / 'spec.json'}: the run's model differs from today's preset "
+                    f"{self.settings.preset!r} (it changed since the run started, or the run "
+                    "used another preset); choose another --out"
+                )
 
     def _progress_logger(self, name: str):
         def report(event) -> None:

@@ -63,7 +63,7 @@ def test_paper_frog_has_the_papers_counts(spec, muscle_frog, skeleton_frog):
     assert skeleton_frog.model.ntendon == 0
     integrators = (mujoco.mjtIntegrator.mjINT_EULER, mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
     for compiled, integrator, substeps in zip(
-        (muscle_frog, skeleton_frog), integrators, (7, 10), strict=True
+        (muscle_frog, skeleton_frog), integrators, (10, 10), strict=True
     ):
         model = compiled.model
         assert model.opt.integrator == integrator

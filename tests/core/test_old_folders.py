@@ -13,8 +13,10 @@ import os
 import shutil
 from pathlib import Path
 
+import pytest
+
 from frog_addon.cli.main import main
-from frog_addon.evolve.example_runs import load_example
+from frog_addon.evolve.example_runs import ExampleError, load_example
 from frog_addon.evolve.run import (
     EvolutionRun,
     best_trajectory,
@@ -95,8 +97,19 @@ def test_the_cli_replays_and_resumes_a_d344828_run(tmp_path, capsys):
     assert versions(folder) == {"run.json": 2, "checkpoint.json": 2, "trajectory.json": 3}
 
 
-def test_a_d344828_example_replays_to_its_recorded_fitness(tmp_path):
-    example = load_example(copied("example", tmp_path))
+def test_a_d344828_example_replays_to_its_recorded_fitness_on_its_physics_step(tmp_path):
+    """d344828's muscle frog stepped 7 times per control step, today's 10; an
+    example does not record it (today's do), so the replay is refused with
+    what to change, and once its spec.json says 7 it replays bit for bit."""
+    folder = copied("example", tmp_path)
+    with pytest.raises(ExampleError) as refused:
+        load_example(folder).replay()
+    assert '"substeps": 7 in the "environment" of' in str(refused.value)
+    document = json.loads((folder / "spec.json").read_text())
+    assert document["spec"]["environment"]["substeps"] is None
+    document["spec"]["environment"]["substeps"] = 7
+    (folder / "spec.json").write_text(json.dumps(document))
+    example = load_example(folder)
     assert example.replay().fitness == example.fitness
     run = EvolutionRun.resume(copied("run", tmp_path), nthread=1)
     assert example.fitness == run.best_fitness
@@ -121,3 +134,21 @@ def test_a_d344828_comparison_reports_and_gets_its_checksum(tmp_path, capsys):
     assert len(report.rows) == 2 and report.missing == []
     for run in (folder / "runs").iterdir():  # current by d344828's rule: not replayed again
         assert json.loads((run / "trajectory.json").read_text())["version"] == 2
+
+
+def test_a_d344828_muscle_run_is_not_continued_beside_new_runs_of_todays_physics_step(
+    tmp_path, capsys
+):
+    """d344828's muscle run stepped 7 times per control step; a comparison that
+    would go on beside it (its other runs, or new ones) is refused with what
+    to do, and nothing in the folder changes."""
+    folder = copied("compare", tmp_path)
+    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    arguments = ["compare", "--seeds", "1", "--generations", "1", "--subpop-size", "4",
+                 "--trials", "2", "--hidden", "3", "--episode-steps", "10", "--threads", "1",
+                 "--out", str(folder)]  # fmt: skip
+    assert main(arguments) != 0
+    error = capsys.readouterr().err
+    assert "error:" in error and "evolved at 7 physics substeps per control step" in error
+    assert "--report-only" in error
+    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before

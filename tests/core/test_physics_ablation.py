@@ -2,6 +2,8 @@
 physics its best network and fitness are an EvolutionRun's, bit for bit, so
 that a difference under another physics candidate is the physics' alone."""
 
+from pathlib import Path
+
 import numpy as np
 from frogs import short_frog
 
@@ -20,3 +22,24 @@ def test_the_default_candidate_evolves_as_an_evolution_run(tmp_path):
     assert result["best_fitness"] == run.best_fitness
     np.testing.assert_array_equal(result["best_genome"], run.best_genome)
     assert result["generation_best"] == [entry["best_fitness"] for entry in run.history]
+
+
+GAIT_NETWORKS = [Path(__file__).resolve().parents[2] / "docs" / "results" / "physics-v1"
+                 / f"v1-muscle-seed{seed}.npz" for seed in (3, 4, 5)]
+
+
+def test_the_shipped_muscle_physics_keeps_the_evolved_jumping_gaits_and_7_euler_substeps_not():
+    """The gait bound of docs/model.md ("Physics settings", (d)): each network
+    that jumps 5 or more times under the converged reference still does so on
+    the shipped physics; Euler at 7 substeps (issue 15's first choice) drops
+    seed 5's network to 3 jumps."""
+    seven_euler = next(key for key, name in physics_ablation.CANDIDATE_NAMES.items()
+                       if name == "7 substeps, euler")
+    table = physics_ablation.replay_metrics("muscle", "paper", GAIT_NETWORKS,
+                                            ["default", seven_euler, "reference"])
+    reference = table["reference"]
+    assert [m.jumps for m in reference] == [10, 6, 8]
+    assert physics_ablation.gait_kept(table["default"], reference)
+    assert [m.jumps for m in table["default"]] == [7, 6, 8]
+    assert not physics_ablation.gait_kept(table[seven_euler], reference)
+    assert table[seven_euler][2].jumps == 3
