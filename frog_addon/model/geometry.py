@@ -1,5 +1,15 @@
 """Small rigid-body geometry helpers: quaternions (w, x, y, z), rotations,
-frames. Plain numpy; used by the MJCF writer, the presets and the adapters."""
+frames. Plain numpy; used by the MJCF writer, the presets and the adapters.
+
+No BLAS: numpy's dot, matmul and linalg.norm of vectors call OpenBLAS, whose
+kernel (and so the last bit of a 3-vector's dot product) is chosen by the CPU:
+with AVX-512 (SkylakeX kernel) the exported model's positions differed in the
+13th digit from every other kernel's, and the chaotic contacts turned that
+into another evolution (docs/engine.md, "Portable floating point"). `dot`,
+`norm` and `matvec` sum their products left to right with separate * and +,
+which is what OpenBLAS's other kernels do for 3-vectors: the same bits on every
+CPU, and the bits those kernels gave before.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +18,31 @@ import math
 import numpy as np
 
 
+def dot(a, b) -> np.ndarray:
+    """The dot product over the last axis, summed left to right (no BLAS)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    # From +0.0, as BLAS sums: a sum of -0.0 terms is +0.0, not "-0" in model.xml.
+    total = np.zeros(np.broadcast_shapes(a.shape[:-1], b.shape[:-1]))
+    for i in range(a.shape[-1]):
+        total = total + a[..., i] * b[..., i]
+    return total
+
+
+def norm(vector) -> np.ndarray:
+    """The Euclidean length over the last axis (no BLAS)."""
+    return np.sqrt(dot(vector, vector))
+
+
+def matvec(matrix, vector) -> np.ndarray:
+    """matrix @ vector for one (N, M) matrix and an (M,) vector (no BLAS)."""
+    matrix = np.asarray(matrix, dtype=float)
+    return np.array([dot(row, vector) for row in matrix])
+
+
 def normalized(vector) -> np.ndarray:
     vector = np.asarray(vector, dtype=float)
-    return vector / np.linalg.norm(vector)
+    return vector / norm(vector)
 
 
 def quat_multiply(a, b) -> np.ndarray:
@@ -59,7 +91,7 @@ def quat_to_matrix(q) -> np.ndarray:
 
 
 def rotate(q, vector) -> np.ndarray:
-    return quat_to_matrix(q) @ np.asarray(vector, dtype=float)
+    return matvec(quat_to_matrix(q), vector)
 
 
 def rotate_each(quaternions, vector) -> np.ndarray:
@@ -71,7 +103,7 @@ def rotate_each(quaternions, vector) -> np.ndarray:
 
 def to_local(frame_position, frame_quat, world_point) -> np.ndarray:
     """A world point in the coordinates of the frame (position, quaternion)."""
-    return quat_to_matrix(frame_quat).T @ (np.asarray(world_point, float) - frame_position)
+    return matvec(quat_to_matrix(frame_quat).T, np.asarray(world_point, float) - frame_position)
 
 
 def quat_between_frames(parent_quat, child_quat) -> np.ndarray:

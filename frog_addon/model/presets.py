@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import canonical_quat, normalized, quat_from_axis_angle, rotate
+from .geometry import canonical_quat, dot, norm, normalized, quat_from_axis_angle, rotate
 from .mirror import mirror_body, mirror_eye, mirror_joint, mirror_muscle
 from .spec import (
     AttachmentPoint,
@@ -117,7 +117,7 @@ def _chain(prefix_start: np.ndarray, parts: list[tuple[str, float, float, float]
 
 
 def _inner_angle(towards_parent: np.ndarray, towards_child: np.ndarray) -> float:
-    cosine = float(np.dot(normalized(towards_parent), normalized(towards_child)))
+    cosine = float(dot(normalized(towards_parent), normalized(towards_child)))
     return math.degrees(math.acos(max(-1.0, min(1.0, cosine))))
 
 
@@ -253,7 +253,7 @@ def _hinge(name, parent, child_segment, towards_parent, inner_range, stiffness, 
     axis = HINGE_AXIS
     towards_child = child_segment.direction
     # only the part of the parent direction across the axis turns the inner angle
-    towards_parent = towards_parent - np.dot(towards_parent, axis) * axis
+    towards_parent = towards_parent - dot(towards_parent, axis) * axis
     joint = HingeJoint(
         name=name,
         parent=parent,
@@ -363,7 +363,7 @@ def _left_eye(head_centre: np.ndarray) -> Eye:
 def path_length_m(path) -> float:
     """Length of a muscle path through its attachment points (reference pose)."""
     return sum(
-        float(np.linalg.norm(np.subtract(b.position_m, a.position_m)))
+        float(norm(np.subtract(b.position_m, a.position_m)))
         for a, b in zip(path, path[1:], strict=False)
     )
 

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ..model.geometry import dot, norm
 from ..model.muscle import muscle_force
 from ..model.spec import FrogSpec, HingeJoint, WrapCylinder
 from ..model.validation import ModelError, Problem, errors, validate
@@ -189,12 +190,12 @@ def crossed_joints(spec: FrogSpec, muscle) -> list[str]:
 def flexing_direction(spec: FrogSpec, joint: HingeJoint) -> int:
     """+1 if a larger angle folds the joint, -1 if a smaller one does, 0 if
     either body's centre lies on the axis (no fold to speak of)."""
-    axis = np.asarray(joint.axis, float) / np.linalg.norm(joint.axis)
+    axis = np.asarray(joint.axis, float) / norm(joint.axis)
     anchor = np.asarray(joint.anchor_m, float)
 
     def across(vector):
-        vector = vector - np.dot(vector, axis) * axis
-        length = np.linalg.norm(vector)
+        vector = vector - dot(vector, axis) * axis
+        length = norm(vector)
         return vector / length if length > 1e-9 else None
 
     towards_parent = across(np.asarray(spec.body(joint.parent).position_m) - anchor)
@@ -204,8 +205,8 @@ def flexing_direction(spec: FrogSpec, joint: HingeJoint) -> int:
     # signed angle from the parent's direction to the child's about the axis;
     # turning the joint by +theta adds theta to it
     signed = math.atan2(
-        float(np.dot(np.cross(towards_parent, towards_child), axis)),
-        float(np.dot(towards_parent, towards_child)),
+        float(dot(np.cross(towards_parent, towards_child), axis)),
+        float(dot(towards_parent, towards_child)),
     )
     signed = math.remainder(signed + joint.initial_angle_rad, math.tau)
     return -1 if signed > 0 else 1
@@ -487,10 +488,10 @@ def suggested_wrap(spec: FrogSpec, muscle_name: str, joint_name: str | None = No
             f"no two consecutive points of {muscle_name!r} lie on {joint.parent!r} and"
             f" {joint.child!r}; add a point on each side of joint {joint_name!r} first"
         )
-    axis = np.asarray(joint.axis, float) / np.linalg.norm(joint.axis)
+    axis = np.asarray(joint.axis, float) / norm(joint.axis)
     anchor = np.asarray(joint.anchor_m, float)
     offset = _nearest_offset_from_axis(segment, anchor, axis)
-    distance = float(np.linalg.norm(offset))
+    distance = float(norm(offset))
     if distance < MIN_MOMENT_ARM_M:
         raise ValueError(
             f"muscle {muscle_name!r} runs through joint {joint_name!r}'s axis; move one of its"
@@ -508,10 +509,10 @@ def _nearest_offset_from_axis(segment, anchor, axis) -> np.ndarray:
 
     def across(point):
         offset = point - anchor
-        return offset - np.dot(offset, axis) * axis
+        return offset - dot(offset, axis) * axis
 
     start, end = (across(p) for p in segment)
     direction = end - start
-    span = float(np.dot(direction, direction))
-    t = 0.0 if span == 0.0 else min(1.0, max(0.0, -float(np.dot(start, direction)) / span))
+    span = float(dot(direction, direction))
+    t = 0.0 if span == 0.0 else min(1.0, max(0.0, -float(dot(start, direction)) / span))
     return start + t * direction

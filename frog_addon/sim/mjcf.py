@@ -50,7 +50,7 @@ import numpy as np
 from ..model import mjcf_names as names
 from ..model import portable_math
 from ..model.files import make_parent_folder, write_text
-from ..model.geometry import normalized, quat_between_frames, quat_to_matrix, to_local
+from ..model.geometry import matvec, normalized, quat_between_frames, quat_to_matrix, to_local
 from ..model.muscle import MuscleLaw, actuator_force_range, affine_gain
 from ..model.spec import CONTROL_MODES, FrogSpec, mirror_name, side_of_name
 from ..model.validation import check
@@ -548,7 +548,7 @@ class _Writer:
                 name=joint.name,
                 type="hinge",
                 pos=_fmt(to_local(position, quat, joint.anchor_m)),
-                axis=_fmt(normalized(quat_to_matrix(quat).T @ normalized(joint.axis))),
+                axis=_fmt(normalized(matvec(quat_to_matrix(quat).T, normalized(joint.axis)))),
                 range=_fmt(joint.range_rad),
                 stiffness=_fmt(joint.stiffness_nm_per_rad),
                 damping=_fmt(joint.damping_nms_per_rad),
@@ -592,7 +592,7 @@ class _Writer:
             )
         for wrap_name, side_name, wrap in self.wraps_by_body[name]:
             joint = self.spec.joint(wrap.joint)
-            axis_local = quat_to_matrix(quat).T @ normalized(joint.axis)
+            axis_local = matvec(quat_to_matrix(quat).T, normalized(joint.axis))
             ET.SubElement(
                 element, "geom", name=wrap_name, type="cylinder",
                 size=_fmt((wrap.radius_m, wrap.radius_m)),
