@@ -1,14 +1,18 @@
-"""Prints, as JSON, the exact bits of a small evolution's fitnesses and of the
-double pole's states, and which numpy SIMD targets this process uses.
+"""Prints, as JSON, the exact bits of a small evolution's fitnesses, of the
+exported paper frog's MJCF and of the double pole's states, and which numpy
+SIMD targets and which OpenBLAS kernel this process uses.
 
-Run as a script by test_portable_math.py, once per NPY_DISABLE_CPU_FEATURES
-setting (numpy reads it at import, so each setting needs its own process):
+Run as a script by test_portable_math.py, once per NPY_DISABLE_CPU_FEATURES or
+OPENBLAS_CORETYPE setting (both are read at import, so each setting needs its
+own process):
 
   python tests/core/fitness_bits.py
 """
 
+import ctypes
 import hashlib
 import json
+from pathlib import Path
 
 import numpy as np
 
@@ -62,6 +66,38 @@ def numpy_arctan2_digest() -> str:
     return hashlib.sha256(np.arctan2(x, x[::-1] + 0.1).tobytes()).hexdigest()
 
 
+def exported_model_digests() -> dict[str, str]:
+    """sha256 of the paper frog's MJCF text per mode: its numbers are printed
+    to 12 significant digits, so a last-bit difference in the geometry shows."""
+    return {
+        mode: hashlib.sha256(mjcf.build_model(presets.paper_frog(), mode).xml.encode()).hexdigest()
+        for mode in ("muscle", "skeleton")
+    }
+
+
+def numpy_matvec_digest() -> str:
+    """numpy's own (BLAS) 3x3 matrix-vector products: shows whether the
+    OpenBLAS kernel changed numpy's bits."""
+    rng = np.random.default_rng(11)
+    matrices, vectors = rng.normal(size=(2000, 3, 3)), rng.normal(size=(2000, 3))
+    products = np.array([m.T @ v for m, v in zip(matrices, vectors, strict=True)])
+    return hashlib.sha256(products.tobytes()).hexdigest()
+
+
+def openblas_kernel() -> str | None:
+    """The kernel numpy's bundled OpenBLAS chose (or was told by OPENBLAS_CORETYPE)."""
+    libraries = Path(np.__file__).parent.parent / "numpy.libs"
+    for library in sorted(libraries.glob("lib*openblas*.so*")):
+        handle = ctypes.CDLL(str(library))
+        for symbol in ("scipy_openblas_get_corename64_", "openblas_get_corename64_",
+                       "openblas_get_corename"):
+            if hasattr(handle, symbol):
+                function = getattr(handle, symbol)
+                function.restype = ctypes.c_char_p
+                return function().decode()
+    return None
+
+
 if __name__ == "__main__":
     print(
         json.dumps(
@@ -71,6 +107,9 @@ if __name__ == "__main__":
                 ],
                 "simd_targets": list(numpy_simd.__cpu_dispatch__),
                 "numpy_arctan2": numpy_arctan2_digest(),
+                "openblas_kernel": openblas_kernel(),
+                "numpy_matvec": numpy_matvec_digest(),
+                "model_xml": exported_model_digests(),
                 "muscle": evolution_fitness_bits("muscle"),
                 "skeleton": evolution_fitness_bits("skeleton"),
                 "double_pole": double_pole_state_bits(),

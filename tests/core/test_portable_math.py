@@ -4,6 +4,7 @@ whichever SIMD kernels numpy is allowed to use."""
 import importlib.util
 import json
 import os
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -65,25 +66,72 @@ def simd_settings() -> dict[str, str]:
     return {"default": "", "no AVX-512": " ".join(avx512), "baseline only": " ".join(targets)}
 
 
-def test_fitness_bits_do_not_depend_on_numpys_simd_kernels():
-    """A small evolution (both modes: evaluation, ESP's mutations) and the double
-    pole give the same bits with numpy's AVX-512 and AVX2/FMA3 kernels allowed or
-    disabled. Each setting is its own process: numpy reads it at import."""
-    processes = {}
-    for name, disabled in simd_settings().items():
-        env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": disabled, "PYTHONPATH": str(REPO)}
-        processes[name] = subprocess.Popen(
+def run_fitness_bits(settings: dict[str, dict[str, str]]) -> dict[str, dict]:
+    """tests/core/fitness_bits.py once per environment in `settings`, all at once."""
+    processes = {
+        name: subprocess.Popen(
             [sys.executable, str(REPO / "tests" / "core" / "fitness_bits.py")],
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
+            env={**os.environ, **variables, "PYTHONPATH": str(REPO)},
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )
+        for name, variables in settings.items()
+    }
     runs = {}
     for name, process in processes.items():
         out, err = process.communicate()
         assert process.returncode == 0, f"{name}: {err}"
         runs[name] = json.loads(out)
+    return runs
+
+
+def openblas_kernels_this_cpu_runs() -> list[str]:
+    """OPENBLAS_CORETYPE values this CPU can execute: forcing a kernel whose
+    instructions the CPU lacks would crash the process."""
+    flags = set()
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("flags"):
+            flags = set(line.split(":", 1)[1].split())
+            break
+    kernels = ["Prescott"]  # SSE3: every x86-64 CPU
+    if {"avx2", "fma"} <= flags:
+        kernels.append("Haswell")
+    if {"avx512f", "avx512bw", "avx512dq", "avx512vl"} <= flags:
+        kernels.append("SkylakeX")
+    return kernels
+
+
+@pytest.mark.skipif(
+    platform.machine() != "x86_64" or not Path("/proc/cpuinfo").exists(),
+    reason="OpenBLAS's x86-64 kernels, chosen by the flags in Linux's /proc/cpuinfo",
+)
+def test_fitness_and_model_bits_do_not_depend_on_the_openblas_kernel():
+    """numpy's dot, matmul and linalg.norm call OpenBLAS, whose kernel is chosen
+    by the CPU; with the AVX-512 one the exported model's positions changed in
+    the 13th digit, and the evolution with them. The exported paper frog, a small
+    evolution and the double pole give the same bits with every kernel this CPU
+    can run."""
+    kernels = openblas_kernels_this_cpu_runs()
+    runs = run_fitness_bits({name: {"OPENBLAS_CORETYPE": name} for name in kernels})
+    # each setting took effect: as many kernels in use as were asked for
+    assert len({run["openblas_kernel"] for run in runs.values()}) == len(kernels), {
+        name: run["openblas_kernel"] for name, run in runs.items()}
+    first = runs[kernels[0]]
+    for name, run in runs.items():
+        for quantity in ("model_xml", "muscle", "skeleton", "double_pole"):
+            assert run[quantity] == first[quantity], (name, quantity)
+    if "SkylakeX" in runs:
+        # numpy's own products do change with the AVX-512 kernel: the comparison
+        # above is between kernels that differ, not the same one twice
+        assert runs["SkylakeX"]["numpy_matvec"] != runs["Haswell"]["numpy_matvec"]
+
+
+def test_fitness_bits_do_not_depend_on_numpys_simd_kernels():
+    """A small evolution (both modes: evaluation, ESP's mutations) and the double
+    pole give the same bits with numpy's AVX-512 and AVX2/FMA3 kernels allowed or
+    disabled. Each setting is its own process: numpy reads it at import."""
+    runs = run_fitness_bits(
+        {name: {"NPY_DISABLE_CPU_FEATURES": disabled} for name, disabled in simd_settings().items()}
+    )
     default = runs["default"]
     for name, run in runs.items():
         disabled = simd_settings()[name].split()
