@@ -256,9 +256,22 @@ def _folder_contents(folder: Path, limit: int = 5) -> str:
     return ", ".join(names[:limit]) + more
 
 
+def _never_checkpointed(folder: Path) -> str:
+    """The message for a run.json without a checkpoint.json: only code before
+    the atomic run creation (issue 18) could leave one, cut off between them."""
+    return (
+        f"{folder}: holds a run that never saved its first checkpoint ({RUN_FILE}, no "
+        f"{CHECKPOINT_FILE}: it was cut off while being created, by a version before run "
+        "folders were made atomically); nothing was evolved in it, so nothing is lost by "
+        "deleting the folder and starting the run again, or choose another folder"
+    )
+
+
 def check_new_run_folder(folder) -> None:
     """Refuse (RunFolderError) anything at `folder` but nothing or an empty folder."""
     folder = Path(folder)
+    if (folder / RUN_FILE).exists() and not (folder / CHECKPOINT_FILE).exists():
+        raise RunFolderError(_never_checkpointed(folder))
     if (folder / RUN_FILE).exists():
         raise RunFolderError(
             f"{folder / RUN_FILE}: the folder already holds a run; resume it (evolve --resume "
@@ -759,6 +772,8 @@ def _check_same_model(folder: Path, run: EvolutionRun) -> None:
 
 def _load_checkpoint(folder: Path) -> _Checkpoint:
     path = folder / CHECKPOINT_FILE
+    if not path.exists() and (folder / RUN_FILE).exists():
+        raise RunFolderError(_never_checkpointed(folder))
     document = _read_checked_json(path, "checkpoint")
     arrays_name = document.get("arrays")
     if not isinstance(arrays_name, str) or Path(arrays_name).name != arrays_name:

@@ -10,7 +10,7 @@ import pytest
 
 from frog_addon.cli.evolve import EXIT_UNSTABLE
 from frog_addon.cli.main import main
-from frog_addon.evolve.run import MUJOCO_LOG_FILE
+from frog_addon.evolve.run import MUJOCO_LOG_FILE, best_trajectory
 from frog_addon.evolve.trajectory import load_trajectory
 from frog_addon.model import presets
 from frog_addon.model.spec import save_spec
@@ -88,6 +88,25 @@ def test_evolve_into_a_foreign_folder_is_refused_and_its_files_kept(tmp_path, ca
     assert err.startswith("error: ") and "checkpoint-mine.npz, model.xml" in err
     assert (folder / "model.xml").read_text() == "<mujoco/>\n"
     assert (folder / "checkpoint-mine.npz").read_text() == "x\n"
+
+
+def test_a_folder_an_older_version_left_without_a_checkpoint_is_explained(tmp_path, capsys):
+    """Before run creation was atomic (issue 18), a crash between run.json and
+    the first checkpoint.json left such a folder; neither --resume nor --out
+    can use it, and the message says why and what to do."""
+    folder = tmp_path / "stuck"
+    args = ["evolve", "--preset", "paper", "--generations", "1", *TINY, "--no-replay"]
+    assert main([*args, "--out", str(folder)]) == 0
+    for name in ("checkpoint.json", *(p.name for p in folder.glob("checkpoint-*.npz"))):
+        (folder / name).unlink()
+    capsys.readouterr()
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    for attempt in (["evolve", "--resume", str(folder)], [*args, "--out", str(folder)]):
+        assert main(attempt) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and "never saved its first checkpoint" in err, err
+        assert "nothing was evolved in it" in err and "Traceback" not in err
+        assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
 
 
 @pytest.mark.parametrize(
@@ -182,6 +201,11 @@ def test_a_run_where_every_simulation_diverged_fails_and_writes_no_trajectory(
     assert "QACC" in (folder / MUJOCO_LOG_FILE).read_text()  # MuJoCo's own words, kept
     assert main(["replay", str(folder)]) == 2
     assert "nothing worth replaying" in capsys.readouterr().err
+    # what Blender's Bake and Bake Comparison call: refused, and still nothing replayed
+    before = sorted(path.name for path in folder.iterdir())
+    with pytest.raises(ValueError, match="nothing to bake: the model is unstable"):
+        best_trajectory(folder)
+    assert sorted(path.name for path in folder.iterdir()) == before
 
 
 def test_mujoco_writes_no_log_file_into_the_current_folder(tmp_path):
