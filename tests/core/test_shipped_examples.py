@@ -6,6 +6,7 @@ jumping muscle frog of docs/results.md's physics test (evolved under the
 8722dd5 physics), which jumps repeatedly on the shipped physics too."""
 
 import csv
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -13,10 +14,18 @@ import pytest
 from frog_addon.evolve.example_runs import load_example, shipped_examples
 from frog_addon.model.spec import spec_to_json
 from frog_addon.sim.metrics import episode_metrics
+from frog_addon.sim.mjcf import substeps
 from frog_addon.sim.variants import preset
 
 TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "table.csv"
 EXPECTED = {"paper-muscle": "muscle", "paper-skeleton": "skeleton"}
+
+
+def shipped_preset_stepped(mode: str, steps: int | None):
+    """Today's preset with `steps` physics substeps written out, as an example's
+    spec.json holds them (example_runs._write_example; None: the mode's default)."""
+    spec = preset("paper", control_mode=mode)
+    return replace(spec, environment=replace(spec.environment, substeps=steps))
 
 
 def table_rows():
@@ -32,9 +41,13 @@ def test_the_jumping_gait_example_jumps_repeatedly_on_the_shipped_physics():
     folder = next(folder for folder in shipped_examples() if folder.name == "paper-muscle-gait")
     example = load_example(folder)
     assert example.source["evolved_under"] == "v1" and example.settings.mode == "muscle"
-    assert spec_to_json(example.spec) == spec_to_json(preset("paper", control_mode="muscle"))
+    # today's preset at today's physics step: what Create Paper Frog builds
+    today = substeps(preset("paper", control_mode="muscle"), "muscle")
+    assert example.spec.environment.substeps == today
+    assert spec_to_json(example.spec) == spec_to_json(shipped_preset_stepped("muscle", today))
     metrics = episode_metrics(example.replay())
-    assert metrics.jumps >= 5 and metrics.forward_distance_m > 1.5  # docs/results.md: 9, 1.83
+    # docs/model.md: 7 jumps, 1.80 m forward at 10 substeps
+    assert metrics.jumps >= 5 and metrics.forward_distance_m > 1.5
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -44,8 +57,10 @@ def test_a_shipped_example_replays_as_recorded_and_is_its_modes_best_row(name):
     mode = EXPECTED[name]
     assert example.settings.mode == mode
     assert (example.source["generation"], example.source["evaluations"]) == (100, 10_000)
-    # the model is today's preset: what Create Paper Frog builds
-    assert spec_to_json(example.spec) == spec_to_json(preset("paper", control_mode=mode))
+    # the model is today's preset (what Create Paper Frog builds), at the
+    # physics step it was evolved on, which its spec.json records
+    steps = example.spec.environment.substeps
+    assert spec_to_json(example.spec) == spec_to_json(shipped_preset_stepped(mode, steps))
     trajectory = example.replay()  # refuses a replay that is not the recorded fitness
     assert trajectory.fitness == example.fitness
 
