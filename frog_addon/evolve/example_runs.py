@@ -44,7 +44,12 @@ class ExampleError(Exception):
     """An example run is missing, corrupt or does not replay as recorded."""
 
 
-@dataclass(frozen=True)
+# The muscle frog's default physics step from 909b777 to ffca840, which
+# examples of then were made at without writing it down.
+MUSCLE_SUBSTEPS_909B777_TO_FFCA840 = 7
+
+
+@dataclass
 class ExampleRun:
     folder: Path
     description: str
@@ -64,25 +69,43 @@ class ExampleRun:
 
     def replay(self):
         """The network's episode as a `trajectory.Trajectory`, checked to give
-        the recorded fitness to the last bit."""
-        from ..sim.mjcf import build_model, substeps
+        the recorded fitness to the last bit.
+
+        An example whose spec.json leaves the physics step unset (written
+        before examples recorded it) was made at the muscle frog's default of
+        its day: today's, or the 7 substeps of 909b777 to ffca840. A muscle
+        example that does not replay as recorded at today's default is replayed
+        at those 7; if that gives the recorded fitness bit for bit, the example
+        was made there, and `spec` records it from then on (so a scene built
+        from it, or a run evolved from it, uses it too)."""
+        from ..sim.mjcf import substeps
+
+        trajectory = self._replay_on(self.spec)
+        if trajectory.fitness == self.fitness:
+            return trajectory
+        if self.spec.environment.substeps is None and self.settings.mode == "muscle":
+            earlier = replace(self.spec, environment=replace(
+                self.spec.environment, substeps=MUSCLE_SUBSTEPS_909B777_TO_FFCA840))
+            at_earlier = self._replay_on(earlier)
+            if at_earlier.fitness == self.fitness:
+                self.spec = earlier
+                return at_earlier
+            tried = (f" (and at the {MUSCLE_SUBSTEPS_909B777_TO_FFCA840} substeps of "
+                     f"909b777 to ffca840: {at_earlier.fitness!r}; today's default is "
+                     f"{substeps(self.spec, 'muscle')})")
+        else:
+            tried = ""
+        raise ExampleError(
+            f"{self.folder}: the replay's fitness {trajectory.fitness!r} is not the recorded "
+            f"{self.fitness!r}{tried}; this MuJoCo or numpy computes differently from the one "
+            "that made the example (docs/engine.md, floating-point portability)"
+        )
+
+    def _replay_on(self, spec: FrogSpec):
+        from ..sim.mjcf import build_model
         from .trajectory import replay
 
-        trajectory = replay(build_model(self.spec, self.settings.mode), self.genome,
-                            self.settings.symmetric)
-        if trajectory.fitness != self.fitness:
-            hint = ("this MuJoCo or numpy computes differently from the one that made the "
-                    "example (docs/engine.md, floating-point portability)")
-            if self.spec.environment.substeps is None and self.settings.mode == "muscle":
-                hint = (f"if it was made before the muscle frog's physics step changed (7 "
-                        f"substeps then, {substeps(self.spec, 'muscle')} now), set "
-                        f'"substeps": 7 in the "environment" of {self.folder / SPEC_FILE}; '
-                        f"otherwise {hint}")
-            raise ExampleError(
-                f"{self.folder}: the replay's fitness {trajectory.fitness!r} is not the recorded "
-                f"{self.fitness!r}; {hint}"
-            )
-        return trajectory
+        return replay(build_model(spec, self.settings.mode), self.genome, self.settings.symmetric)
 
 
 def save_example(run_folder, folder, description: str, source: dict) -> Path:

@@ -23,9 +23,10 @@ from frog_addon.evolve.run import (
     read_run_folder,
     trajectory_is_current,
 )
-from frog_addon.evolve.trajectory import load_trajectory, read_trajectory_meta
+from frog_addon.evolve.trajectory import load_trajectory, read_trajectory_meta, replay
 from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
+from frog_addon.sim.mjcf import build_model
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "d344828"
 
@@ -98,21 +99,31 @@ def test_the_cli_replays_and_resumes_a_d344828_run(tmp_path, capsys):
 
 
 def test_a_d344828_example_replays_to_its_recorded_fitness_on_its_physics_step(tmp_path):
-    """d344828's muscle frog stepped 7 times per control step, today's 10; an
-    example does not record it (today's do), so the replay is refused with
-    what to change, and once its spec.json says 7 it replays bit for bit."""
+    """d344828's muscle frog stepped 7 times per control step, today's 10; its
+    example does not record it (today's do), so the replay finds it: at 10 the
+    fitness is not the recorded one, at 7 it is, bit for bit, and the
+    example's spec then says 7. Its files are not changed."""
     folder = copied("example", tmp_path)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    example = load_example(folder)
+    assert example.spec.environment.substeps is None
+    at_today = replay(build_model(example.spec, "muscle"), example.genome, example.settings.symmetric)
+    assert at_today.fitness != example.fitness  # the physics step matters here
+    assert example.replay().fitness == example.fitness
+    assert example.spec.environment.substeps == 7
+    assert example.fitness == EvolutionRun.resume(copied("run", tmp_path), nthread=1).best_fitness
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_an_example_that_replays_at_neither_step_names_both(tmp_path):
+    folder = copied("example", tmp_path)
+    document = json.loads((folder / "example.json").read_text())
+    document["fitness"] += 1e-9
+    (folder / "example.json").write_text(json.dumps(document))
     with pytest.raises(ExampleError) as refused:
         load_example(folder).replay()
-    assert '"substeps": 7 in the "environment" of' in str(refused.value)
-    document = json.loads((folder / "spec.json").read_text())
-    assert document["spec"]["environment"]["substeps"] is None
-    document["spec"]["environment"]["substeps"] = 7
-    (folder / "spec.json").write_text(json.dumps(document))
-    example = load_example(folder)
-    assert example.replay().fitness == example.fitness
-    run = EvolutionRun.resume(copied("run", tmp_path), nthread=1)
-    assert example.fitness == run.best_fitness
+    assert "and at the 7 substeps of 909b777 to ffca840" in str(refused.value)
+    assert "today's default is 10" in str(refused.value)
 
 
 def test_a_d344828_comparison_reports_and_gets_its_checksum(tmp_path, capsys):
