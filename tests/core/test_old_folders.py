@@ -107,7 +107,8 @@ def test_a_d344828_example_replays_to_its_recorded_fitness_on_its_physics_step(t
     before = {p.name: p.read_bytes() for p in folder.iterdir()}
     example = load_example(folder)
     assert example.spec.environment.substeps is None
-    at_today = replay(build_model(example.spec, "muscle"), example.genome, example.settings.symmetric)
+    model = build_model(example.spec, "muscle")
+    at_today = replay(model, example.genome, example.settings.symmetric)
     assert at_today.fitness != example.fitness  # the physics step matters here
     assert example.replay().fitness == example.fitness
     assert example.spec.environment.substeps == 7
