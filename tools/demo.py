@@ -8,8 +8,8 @@
    settings but a short budget of generations), with a progress bar, and
    bakes its best frog into keyframes (`frog.bake`), with the head's path as
    a curve;
-3. loads a shipped example run (`--example`; by default `paper-muscle-gait`,
-   docs/results.md's muscle frog with the paper's repeated jumps:
+3. loads a shipped example run (`--example`; by default `paper-muscle`,
+   docs/results.md's best muscle frog of 10 seeds, with the paper's repeated jumps:
    `frog.load_example_run`), which replays it without evolving, checked bit
    for bit against its recorded fitness, and bakes it in a scene of its own;
 4. renders that scene with Workbench on the render stage
@@ -80,7 +80,7 @@ def main(argv=None):
     parser.add_argument("--mode", choices=("muscle", "skeleton"), default="muscle")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--example", type=Path,
-                        default=ROOT / "examples" / "runs" / "paper-muscle-gait",
+                        default=ROOT / "examples" / "runs" / "paper-muscle",
                         help="the example run whose jump the video, still and plot show")
     parser.add_argument("--resolution", type=int, nargs=2, default=(1280, 720))
     parser.add_argument("--frame-step", type=int, default=2,

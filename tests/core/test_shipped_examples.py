@@ -1,5 +1,5 @@
 """The example runs the add-on ships (examples/runs/): the best muscle and the
-best skeleton frog of docs/results.md's reproduction (seeds 1-8), each replaying
+best skeleton frog of docs/results.md's reproduction (seeds 1-10), each replaying
 to the fitness recorded with it bit for bit, on today's preset, and matching
 its row of docs/results/table.csv to the printed digit (issue 11); and the
 jumping muscle frog of docs/results.md's physics test (evolved under the
@@ -57,15 +57,16 @@ def test_a_shipped_example_replays_as_recorded_and_is_its_modes_best_row(name):
     mode = EXPECTED[name]
     assert example.settings.mode == mode
     assert (example.source["generation"], example.source["evaluations"]) == (100, 10_000)
-    # the model is today's preset (what Create Paper Frog builds), at the
-    # physics step it was evolved on, which its spec.json records
+    # the model is today's preset (what Create Paper Frog builds) at today's
+    # physics step, which its spec.json records
     steps = example.spec.environment.substeps
+    assert steps == substeps(preset("paper", control_mode=mode), mode), "today's physics step"
     assert spec_to_json(example.spec) == spec_to_json(shipped_preset_stepped(mode, steps))
     trajectory = example.replay()  # refuses a replay that is not the recorded fitness
     assert trajectory.fitness == example.fitness
 
     rows = [row for row in table_rows() if row["mode"] == mode]
-    assert len(rows) == 8, "the table holds seeds 1-8 per mode (docs/results.md)"
+    assert len(rows) == 10, "the table holds seeds 1-10 per mode (docs/results.md)"
     best = min(rows, key=lambda row: float(row["cumulative_distance_m"]))
     assert int(best["seed"]) == example.settings.seed, "the shipped run is the mode's best"
     metrics = episode_metrics(trajectory)
