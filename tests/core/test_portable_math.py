@@ -100,16 +100,13 @@ def openblas_kernels_this_cpu_runs() -> list[str]:
     return kernels
 
 
-@pytest.mark.skipif(
-    platform.machine() != "x86_64" or not Path("/proc/cpuinfo").exists(),
-    reason="OpenBLAS's x86-64 kernels, chosen by the flags in Linux's /proc/cpuinfo",
-)
 def test_fitness_and_model_bits_do_not_depend_on_the_openblas_kernel():
     """numpy's dot, matmul and linalg.norm call OpenBLAS, whose kernel is chosen
     by the CPU; with the AVX-512 one the exported model's positions changed in
     the 13th digit, and the evolution with them. The exported paper frog, a small
     evolution and the double pole give the same bits with every kernel this CPU
-    can run."""
+    can run (the project runs on Linux x86-64: README)."""
+    assert platform.machine() == "x86_64", "OpenBLAS's x86-64 kernels are what this compares"
     kernels = openblas_kernels_this_cpu_runs()
     runs = run_fitness_bits({name: {"OPENBLAS_CORETYPE": name} for name in kernels})
     # each setting took effect: as many kernels in use as were asked for
