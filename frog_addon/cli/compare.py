@@ -7,6 +7,7 @@
         --hidden 4 --episode-steps 30 --out reports/tiny       # a quick look
     python -m frog_addon compare --seeds 5 --out reports/x --backend ray --address auto
     python -m frog_addon compare --seeds 5 --out reports/x --backend ray --runs-as-tasks
+    python -m frog_addon compare --mode muscle --algorithm cosyne --seeds 5 --out reports/c
 
 `--seeds N` means seeds 1..N (or `--seed-list 3,7`). One line per
 generation goes to stdout; the report is rewritten after every finished run.
@@ -24,7 +25,7 @@ from .main import UserError
 
 
 def add_subcommands(commands) -> None:
-    from ..experiment.settings import CompareSettings
+    from ..experiment.settings import MODES, CompareSettings
 
     defaults = CompareSettings()
     parser = commands.add_parser(
@@ -43,6 +44,12 @@ def add_subcommands(commands) -> None:
         choices=ALGORITHMS,
         default=defaults.algorithm,
         help="evolution algorithm of every run (the ESP options are for esp)",
+    )
+    parser.add_argument(
+        "--mode",
+        action="append",
+        choices=MODES,
+        help="evolve only this control mode (repeatable; default: both, the paper's comparison)",
     )
     parser.add_argument("--hidden", type=int, default=defaults.n_hidden, help="hidden neurons")
     parser.add_argument("--subpop-size", type=int, default=defaults.subpop_size)
@@ -119,6 +126,15 @@ def _seeds(arguments) -> tuple[int, ...]:
     return tuple(range(1, arguments.seeds + 1))
 
 
+def _modes(arguments) -> tuple[str, ...]:
+    """The modes in MODES' order (skeleton, muscle), each once."""
+    from ..experiment.settings import MODES
+
+    if not arguments.mode:
+        return MODES
+    return tuple(mode for mode in MODES if mode in arguments.mode)
+
+
 class _ComparisonBar:
     """One tqdm bar over every generation of the comparison (its ETA is the
     whole comparison's), the log's lines printed above it; plain lines where
@@ -166,6 +182,7 @@ def _compare(arguments) -> int:
             stagnation_generations=arguments.stagnation,
             episode_steps=arguments.episode_steps,
             preset=arguments.preset,
+            modes=_modes(arguments),
         )
         bar = _ComparisonBar()
         comparison = Comparison(

@@ -105,9 +105,8 @@ def command_line(folder, settings: CompareSettings, report_only: bool = False) -
     if settings.preset != CompareSettings.preset:
         parts += ["--preset", settings.preset]
     if settings.modes != MODES:
-        raise CompareError(
-            f"the command line runs both modes; these settings have {settings.modes}"
-        )
+        for mode in settings.modes:
+            parts += ["--mode", mode]
     if report_only:
         parts.append("--report-only")
     parts += ["--out", str(folder)]

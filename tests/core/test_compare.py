@@ -237,3 +237,24 @@ def test_a_preset_is_compared_by_name_and_a_run_of_another_preset_refused(tmp_pa
         other._open(folder, default_spec("skeleton", shipped), shipped.run_settings("skeleton", 1))
     with pytest.raises(CompareError, match="unknown preset 'paper-v9'"):
         CompareSettings(preset="paper-v9")
+
+
+def test_mode_evolves_only_that_mode_and_its_command_resumes_it(tmp_path, capsys):
+    from frog_addon.experiment.settings import command_line
+
+    one_seed = [*TINY[2:], "--seeds", "1", "--algorithm", "cosyne"]
+    arguments = ["compare", *one_seed, "--mode", "muscle", "--out", str(tmp_path)]
+    assert cli.main(arguments) == 0
+    assert sorted(path.name for path in (tmp_path / "runs").iterdir()) == ["muscle-seed1"]
+    rows = list(csv.DictReader((tmp_path / "table.csv").open()))
+    assert [(row["mode"], row["seed"]) for row in rows] == [("muscle", "1")]
+    saved = CompareSettings.from_json(json.loads((tmp_path / "compare.json").read_text())["settings"])
+    assert saved.modes == ("muscle",)
+    assert "--mode muscle" in command_line(tmp_path, saved)
+    assert "--mode" not in command_line(tmp_path, CompareSettings(seeds=(1,)))
+    # the same folder asked for both modes is another comparison: refused, nothing evolved
+    capsys.readouterr()
+    both = ["compare", *one_seed, "--out", str(tmp_path)]
+    assert cli.main(both) == cli.EXIT_USER_ERROR
+    assert "modes" in capsys.readouterr().err
+    assert sorted(path.name for path in (tmp_path / "runs").iterdir()) == ["muscle-seed1"]
