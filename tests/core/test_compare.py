@@ -248,7 +248,8 @@ def test_mode_evolves_only_that_mode_and_its_command_resumes_it(tmp_path, capsys
     assert sorted(path.name for path in (tmp_path / "runs").iterdir()) == ["muscle-seed1"]
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [(row["mode"], row["seed"]) for row in rows] == [("muscle", "1")]
-    saved = CompareSettings.from_json(json.loads((tmp_path / "compare.json").read_text())["settings"])
+    document = json.loads((tmp_path / "compare.json").read_text())
+    saved = CompareSettings.from_json(document["settings"])
     assert saved.modes == ("muscle",)
     assert "--mode muscle" in command_line(tmp_path, saved)
     assert "--mode" not in command_line(tmp_path, CompareSettings(seeds=(1,)))
