@@ -153,13 +153,44 @@ def mode_test_markdown(rows: list[RunRow]) -> str:
     )
 
 
+ALGORITHM_NAMES = {"esp": "ESP", "cosyne": "CoSyNE", "cmaes": "CMA-ES"}
+
+
+def algorithm_settings_text(settings: CompareSettings) -> str:
+    """What the algorithm ran with: the ESP options are ESP's alone; CoSyNE
+    and CMA-ES keep their own defaults (docs/algorithms.md)."""
+    if settings.algorithm == "esp":
+        return (
+            f"ESP with {settings.n_hidden} subpopulations of {settings.subpop_size} neurons, "
+            f"{settings.trials_per_neuron} trials per neuron "
+            f"({settings.subpop_size * settings.trials_per_neuron} networks per generation), "
+            f"burst mutation after {settings.stagnation_generations} generations without "
+            "improvement"
+        )
+    if settings.algorithm == "cosyne":
+        return (
+            "CoSyNE 1.1's defaults: 40 networks, 20 children a generation (40 networks "
+            "evaluated in the first generation, 60 after), burst mutation when a phase of "
+            "20 generations brought no improvement"
+        )
+    return (
+        "CMA-ES from pycma, its defaults: population 4 + floor(3 ln n) for n weights, "
+        "mean 0, sigma 1"
+    )
+
+
 def summary_markdown(settings: CompareSettings, rule: JumpRule, invocations: list[dict],
                      rows, missing, best_runs: dict[str, str]) -> str:
     """summary.md: the settings, the commands (`invocations`, from compare.json)
     that made the report, the runs' table and per-mode means, the files;
     `best_runs`: each mode's best run folder, relative to the report's."""
+    title = (
+        "Skeleton control against muscle control"
+        if len(settings.modes) > 1
+        else f"{settings.modes[0].capitalize()} control"
+    )
     lines = [
-        "# Skeleton control against muscle control",
+        f"# {title}, evolved by {ALGORITHM_NAMES[settings.algorithm]}",
         "",
         "Fitness = the head's distance to the light summed over the episode's control "
         "steps (m); lower is better. Every number below is what the runs produced.",
@@ -167,12 +198,8 @@ def summary_markdown(settings: CompareSettings, rule: JumpRule, invocations: lis
         "## Settings",
         "",
         f"- seeds {list(settings.seeds)}, modes {list(settings.modes)}, symmetric I/O",
-        f"- {settings.generations} generations, {settings.n_hidden} hidden neurons "
-        f"(subpopulations), {settings.subpop_size} neurons per subpopulation, "
-        f"{settings.trials_per_neuron} trials per neuron "
-        f"({settings.subpop_size * settings.trials_per_neuron} networks per generation), "
-        f"burst mutation after {settings.stagnation_generations} generations without "
-        "improvement",
+        f"- {settings.generations} generations, {settings.n_hidden} hidden neurons, "
+        + algorithm_settings_text(settings),
         "- episode: "
         + (
             f"{settings.episode_steps} control steps"

@@ -78,6 +78,8 @@ def test_the_summary_names_the_command_the_machine_and_every_run(report):
     summary = (report / "summary.md").read_text()
     assert "python -m frog_addon compare --seeds 2 --generations 2" in summary
     assert "cores" in summary
+    assert summary.startswith("# Skeleton control against muscle control, evolved by ESP")
+    assert "ESP with 3 subpopulations of 4 neurons, 2 trials per neuron (8 networks" in summary
     for mode in ("skeleton", "muscle"):
         for seed in (1, 2):
             assert f"| {mode} | {seed} | 2 | 16 |" in summary
@@ -251,6 +253,10 @@ def test_mode_evolves_only_that_mode_and_its_command_resumes_it(tmp_path, capsys
     document = json.loads((tmp_path / "compare.json").read_text())
     saved = CompareSettings.from_json(document["settings"])
     assert saved.modes == ("muscle",)
+    # the summary tells CoSyNE's own settings, not ESP's options it ignores
+    summary = (tmp_path / "summary.md").read_text()
+    assert summary.startswith("# Muscle control, evolved by CoSyNE")
+    assert "CoSyNE 1.1's defaults" in summary and "per subpopulation" not in summary
     assert "--mode muscle" in command_line(tmp_path, saved)
     assert "--mode" not in command_line(tmp_path, CompareSettings(seeds=(1,)))
     # the same folder asked for both modes is another comparison: refused, nothing evolved
