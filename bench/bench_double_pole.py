@@ -47,15 +47,24 @@ batch. A network's result does not depend on what else is in the pool, so the
 counts are those of running each seed alone; the runs only share numpy's
 per-call cost. The times printed are CPU seconds of this process (all runs
 together, then per run).
+
+--results FILE keeps each finished run as one JSON line (algorithm, seed, both
+counts and the settings that decide them), written as the run ends: a stopped
+bench loses only its unfinished runs, and the same command run again (or
+with other --first-seed / --seeds, on another machine, and the lines
+concatenated) skips the runs the file holds and reports every run in it of
+the settings asked for. Lines of other settings are kept and ignored.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import time
 from collections.abc import Generator
+from pathlib import Path
 
 import numpy as np
 
@@ -183,6 +192,41 @@ def run_together(runs: dict, on_result=None, **pool_options) -> dict:
     return results
 
 
+def read_results(path: Path, settings: dict) -> dict:
+    """{(algorithm, seed): (to 100,000 steps, to generalising)} of the lines
+    of `path` made with `settings` (budget, fitness, task, network)."""
+    results = {}
+    if not path.exists():
+        return results
+    for number, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            entry = json.loads(line)
+            key = (entry["algorithm"], int(entry["seed"]))
+            counts = (entry["to_100000_steps"], entry["to_generalising"])
+            same = all(entry[name] == value for name, value in settings.items())
+        except (ValueError, KeyError, TypeError) as error:
+            raise SystemExit(
+                f"error: {path} line {number} is not a result line of this bench ({error}); "
+                "give another --results file"
+            ) from None
+        if same:
+            results[key] = counts
+    return results
+
+
+def append_result(path: Path, settings: dict, key, value) -> None:
+    """One finished run as a JSON line, flushed at once."""
+    algorithm, seed = key
+    entry = {"algorithm": algorithm, "seed": seed, **settings,
+             "to_100000_steps": value[0], "to_generalising": value[1]}
+    with path.open("a") as file:
+        file.write(json.dumps(entry) + "\n")
+        file.flush()
+        os.fsync(file.fileno())
+
+
 def summary(counts: list[int | None], seeds: int) -> str:
     found = [count for count in counts if count is not None]
     if not found:
@@ -210,6 +254,10 @@ def main() -> None:
         "--network", choices=dp.NETWORKS, default="elman",
         help="the frog's Elman network (default) or ESP 3.0's / CoSyNE 1.1's fully recurrent one",
     )
+    parser.add_argument(
+        "--results", type=Path,
+        help="a JSON-lines file: each finished run is appended; runs already in it are skipped",
+    )
     args = parser.parse_args()
     algorithms = args.algorithms.split(",")
     unknown = sorted(set(algorithms) - set(ALGORITHMS))
@@ -226,7 +274,19 @@ def main() -> None:
     )
     started, wall = time.process_time(), time.perf_counter()
 
+    settings = {
+        "budget": args.budget, "fitness": args.fitness, "task": args.task,
+        "network": args.network,
+    }  # fmt: skip
+    done = read_results(args.results, settings) if args.results else {}
+    wanted = [(algorithm, seed) for algorithm in algorithms for seed in seeds]
+    if done:
+        print(f"{args.results}: {sum(key in done for key in wanted)} of these runs already done",
+              flush=True)
+
     def report(key, value):
+        if args.results:
+            append_result(args.results, settings, key, value)
         algorithm, seed = key
         print(
             f"{algorithm:9s} seed {seed:3d}: 100,000 steps after {value[0]}, "
@@ -237,13 +297,15 @@ def main() -> None:
 
     runs = {
         (algorithm, seed): seed_run(algorithm, seed, args.fitness, args.budget, args.network)
-        for algorithm in algorithms
-        for seed in seeds
+        for algorithm, seed in wanted
+        if (algorithm, seed) not in done
     }
     results = run_together(runs, report, task=dp.TASKS[args.task], network=args.network)
+    results.update({key: done[key] for key in wanted if key in done})
     cpu, elapsed = time.process_time() - started, time.perf_counter() - wall
     print(
-        f"\n{len(runs)} runs: {cpu:.0f} CPU s ({cpu / len(runs):.1f} per run), {elapsed:.0f} s "
+        f"\n{len(runs)} runs here: {cpu:.0f} CPU s ({cpu / max(len(runs), 1):.1f} per run), "
+        f"{elapsed:.0f} s "
         f"wall, {run_together.slot_steps:,} network-actions simulated"
     )
     for algorithm in algorithms:

@@ -1,7 +1,9 @@
 """Double pole balancing against hand-computed values and independent scalar code;
 the episode pool against ElmanNetworks stepped one network at a time."""
 
+import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -303,3 +305,37 @@ def test_runs_driven_together_equal_runs_driven_alone():
         assert states_a[name][0]["evaluations"] >= 600
         for array in states_a[name][1]:
             np.testing.assert_array_equal(states_a[name][1][array], states_b[name][1][array])
+
+
+def test_a_results_file_keeps_finished_runs_and_a_rerun_skips_them(
+    tmp_path, monkeypatch, capsys
+):
+    from bench import bench_double_pole as bench
+
+    results = tmp_path / "results.jsonl"
+
+    def bench_main(*arguments):
+        monkeypatch.setattr(sys, "argv", ["bench_double_pole", "--algorithms", "cmaes",
+                                          "--budget", "40", "--results", str(results),
+                                          *arguments])
+        bench.main()
+        return capsys.readouterr().out
+
+    first = bench_main("--seeds", "2")
+    lines = [json.loads(line) for line in results.read_text().splitlines()]
+    assert sorted(line["seed"] for line in lines) == [0, 1]
+    assert {line["budget"] for line in lines} == {40}
+    assert "2 runs here" in first
+    # again with a third seed: only seed 2 is run, the summary covers all three
+    again = bench_main("--seeds", "3")
+    assert "2 of these runs already done" in again and "1 runs here" in again
+    # 40 evaluations solve nothing: each count is "none of the 3 seeds"
+    assert again.count("success 0/3") == 2
+    seeds = sorted(json.loads(line)["seed"] for line in results.read_text().splitlines())
+    assert seeds == [0, 1, 2]
+    # other settings are other runs: nothing of the file is reused for them
+    other = bench_main("--seeds", "1", "--budget", "30")
+    assert "already done" not in other and "1 runs here" in other
+    results.write_text(results.read_text() + "not json\n")
+    with pytest.raises(SystemExit, match="line 5 is not a result line"):
+        bench_main("--seeds", "1")
