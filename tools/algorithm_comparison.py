@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.experiment.compare import COMPARE_FILE, Comparison, _read_compare_file
+from frog_addon.experiment.compare import COMPARE_FILE, Comparison, read_compare_file
 from frog_addon.experiment.plots import _pyplot, save_figure
 from frog_addon.experiment.settings import CompareError, CompareSettings
 from frog_addon.model import files
@@ -52,7 +52,7 @@ COLUMNS = (
 
 def load(folder: Path):
     """(settings, rows, histories, missing) of one muscle-only report folder."""
-    document = _read_compare_file(folder / COMPARE_FILE)
+    document = read_compare_file(folder / COMPARE_FILE)
     settings = CompareSettings.from_json(document["settings"])
     if settings.modes != (MODE,):
         raise CompareError(f"{folder}: made with modes {settings.modes}; compare --mode muscle")

@@ -205,7 +205,7 @@ class Comparison:
             "report_only": report_only,
         }
         if path.exists():
-            document = _read_compare_file(path)
+            document = read_compare_file(path)
             saved = CompareSettings.from_json(document["settings"])
             if saved != self.settings:
                 differences = [
@@ -364,7 +364,7 @@ class Comparison:
             plot_fitness_curves(histories, self.folder / "fitness_curves.png")
             plot_head_trajectories(trajectories, rows, self.folder / "head_trajectories.png")
             written += [self.folder / "fitness_curves.png", self.folder / "head_trajectories.png"]
-        invocations = _read_compare_file(self.folder / COMPARE_FILE)["invocations"]
+        invocations = read_compare_file(self.folder / COMPARE_FILE)["invocations"]
         files.write_text(
             self.folder / "summary.md",
             summary_markdown(self.settings, self.rule, invocations, rows, missing, best_runs),
@@ -430,7 +430,7 @@ def _trajectory_is_current(folder: Path) -> bool:
         raise CompareError(str(error)) from None
 
 
-def _read_compare_file(path: Path) -> dict:
+def read_compare_file(path: Path) -> dict:
     """compare.json, its format and (from version 2 on) its checksum checked."""
     what = "the comparison's settings and invocations"
     try:
