@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..evolve.algorithms import ALGORITHM_NAMES
+from ..evolve.cosyne import CosyneSettings
 from ..sim.metrics import JumpRule, episode_metrics
 from .settings import MODES, CompareSettings
 from .statistics import mann_whitney_exact
@@ -153,9 +155,6 @@ def mode_test_markdown(rows: list[RunRow]) -> str:
     )
 
 
-ALGORITHM_NAMES = {"esp": "ESP", "cosyne": "CoSyNE", "cmaes": "CMA-ES"}
-
-
 def algorithm_settings_text(settings: CompareSettings) -> str:
     """What the algorithm ran with: the ESP options are ESP's alone; CoSyNE
     and CMA-ES keep their own defaults (docs/algorithms.md)."""
@@ -168,10 +167,14 @@ def algorithm_settings_text(settings: CompareSettings) -> str:
             "improvement"
         )
     if settings.algorithm == "cosyne":
+        # the frog's CoSyNE is CosyneSettings' defaults (evolve/algorithms.py)
+        cosyne = CosyneSettings(settings.n_hidden, genome_length=1)
         return (
-            "CoSyNE 1.1's defaults: 40 networks, 20 children a generation (40 networks "
-            "evaluated in the first generation, 60 after), burst mutation when a phase of "
-            "20 generations brought no improvement"
+            f"CoSyNE 1.1's defaults: {cosyne.population_size} networks, "
+            f"{cosyne.networks_per_generation - cosyne.population_size} children a generation "
+            f"({cosyne.population_size} networks evaluated in the first generation, "
+            f"{cosyne.networks_per_generation} after), burst mutation when a phase of "
+            f"{cosyne.stagnation_generations} generations brought no improvement"
         )
     return (
         "CMA-ES from pycma, its defaults: population 4 + floor(3 ln n) for n weights, "
