@@ -674,10 +674,10 @@ def best_trajectory(folder) -> tuple[Trajectory, FrogSpec]:
     evaluated no generation, or when (nearly) all its simulations diverged."""
     folder = Path(folder)
     spec = read_run_folder(folder)[1]
-    checkpoint = _load_checkpoint(folder)
-    if checkpoint.optimizer.generation == 0:
+    generation, _, history = checkpoint_best(folder)
+    if generation == 0:
         raise ValueError(f"{folder}: no generation evaluated yet; nothing to bake")
-    unstable = unstable_model_message(checkpoint.history)
+    unstable = unstable_model_message(history)
     if unstable is not None:
         raise ValueError(f"{folder}: nothing to bake: {unstable}")
     if not trajectory_is_current(folder):
@@ -770,7 +770,9 @@ def _check_same_model(folder: Path, run: EvolutionRun) -> None:
         )
 
 
-def _load_checkpoint(folder: Path) -> _Checkpoint:
+def _read_checkpoint_files(folder: Path) -> tuple[Path, dict, str, dict]:
+    """(path, checkpoint.json's document, the key of its algorithm's state,
+    that state's arrays), both files' checksums checked."""
     path = folder / CHECKPOINT_FILE
     if not path.exists() and (folder / RUN_FILE).exists():
         raise RunFolderError(_never_checkpointed(folder))
@@ -785,14 +787,45 @@ def _load_checkpoint(folder: Path) -> _Checkpoint:
     key = "optimizer" if "optimizer" in document else "esp"
     prefix = f"{key}/"
     state_arrays = {k.removeprefix(prefix): v for k, v in arrays.items() if k.startswith(prefix)}
+    return path, document, key, state_arrays
+
+
+def _checked_history(path: Path, document: dict, generation: int) -> list[dict]:
+    history = document.get("history")
+    if not isinstance(history, list) or len(history) != generation:
+        raise RunFolderError(f"{path}: its history does not have one entry per generation")
+    return history
+
+
+def _load_checkpoint(folder: Path) -> _Checkpoint:
+    path, document, key, state_arrays = _read_checkpoint_files(folder)
     try:
         optimizer = optimizer_from_state_dict(document[key], state_arrays)
     except (KeyError, TypeError, ValueError) as error:
         raise RunFolderError(f"{path}: bad {key} state: {error}") from None
-    history = document.get("history")
-    if not isinstance(history, list) or len(history) != optimizer.generation:
-        raise RunFolderError(f"{path}: its history does not have one entry per generation")
+    history = _checked_history(path, document, optimizer.generation)
     return _Checkpoint(optimizer, history, files.sha256_of(path))
+
+
+def checkpoint_best(folder) -> tuple[int, np.ndarray | None, list[dict]]:
+    """(generations evaluated, the best genome so far or None before the
+    first, the history) of the run's checkpoint, read from its files without
+    rebuilding the algorithm: a CMA-ES state is rebuilt by replaying every
+    generation through pycma (minutes for the frog), which asking whether a
+    trajectory is current, or reporting a finished run, does not need. Going
+    on with the run (resume) checks the whole state."""
+    path, document, key, state_arrays = _read_checkpoint_files(Path(folder))
+    meta = document.get(key)
+    generation = meta.get("generation") if isinstance(meta, dict) else None
+    if not isinstance(generation, int) or isinstance(generation, bool) or generation < 0:
+        raise RunFolderError(f"{path}: bad {key} state: no generation count")
+    history = _checked_history(path, document, generation)
+    if generation == 0:
+        return 0, None, history
+    best = state_arrays.get("best_genome")
+    if best is None:
+        raise RunFolderError(f"{path}: bad {key} state: no best genome")
+    return generation, np.asarray(best, dtype=np.float64), history
 
 
 def trajectory_is_current(folder) -> bool:
@@ -808,11 +841,11 @@ def trajectory_is_current(folder) -> bool:
         meta = read_trajectory_meta(folder)
     except TrajectoryFormatError:
         return False
-    optimizer = _load_checkpoint(folder).optimizer
-    if optimizer.generation == 0:
+    generation, best_genome, _ = checkpoint_best(folder)
+    if generation == 0:
         return False
     if meta["version"] >= 3:
-        return meta.get("genome_sha256") == genome_sha256(optimizer.best_genome)
+        return meta.get("genome_sha256") == genome_sha256(best_genome)
     if meta["version"] == 2:
         trajectory_time = (folder / TRAJECTORY_JSON).stat().st_mtime
         return trajectory_time >= (folder / CHECKPOINT_FILE).stat().st_mtime

@@ -157,14 +157,17 @@ class Comparison:
             for mode in self.settings.modes:
                 folder = self.run_folder(mode, seed)
                 settings = self.settings.run_settings(mode, seed)
-                run = self._open(folder, default_spec(mode, self.settings), settings)
-                finished = run.optimizer.generation >= settings.generations
-                if not (finished and _trajectory_is_current(folder)):
-                    runs.append((run_name(mode, seed), folder, settings.generations))
-                    self.log(
-                        f"{run_name(mode, seed)}: generation {run.optimizer.generation}/"
-                        f"{settings.generations}, as a Ray task"
-                    )
+                spec = default_spec(mode, self.settings)
+                done = _finished_history(folder, settings.generations) is not None
+                if done and _trajectory_is_current(folder):
+                    self._check_saved(folder, spec, settings, report_only=False)
+                    continue
+                run = self._open(folder, spec, settings)
+                runs.append((run_name(mode, seed), folder, settings.generations))
+                self.log(
+                    f"{run_name(mode, seed)}: generation {run.optimizer.generation}/"
+                    f"{settings.generations}, as a Ray task"
+                )
         try:
             # closing: cancel the tasks still out whatever ends this loop early
             with contextlib.closing(self.run_tasks.run_all(self.folder, runs)) as finished:
@@ -245,9 +248,15 @@ class Comparison:
 
         folder = self.run_folder(mode, seed)
         settings = self.settings.run_settings(mode, seed)
-        if report_only and _finished_history(folder, settings.generations) is None:
+        finished = _finished_history(folder, settings.generations) is not None
+        if report_only and not finished:
             return False
         spec = default_spec(mode, self.settings)
+        if finished and _trajectory_is_current(folder):
+            # Checked, not reopened: reopening rebuilds the algorithm's state
+            # (for CMA-ES a replay of every generation), which a done run does not need.
+            self._check_saved(folder, spec, settings, report_only)
+            return False
         run = self._open(folder, spec, settings, report_only)
         name = run_name(mode, seed)
         if run.optimizer.generation < settings.generations:
@@ -260,8 +269,6 @@ class Comparison:
             status = run.run()
             if status.state != "finished":
                 raise CompareError(f"{name}: the run ended {status.state}: {status.error}")
-        elif _trajectory_is_current(folder):
-            return False
         # replay is exact (bit-identical to the evaluation), so redoing it is safe
         run.replay_best()
         self.log(f"{name}: finished, best fitness {run.best_fitness:.2f}")

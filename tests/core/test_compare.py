@@ -265,3 +265,29 @@ def test_mode_evolves_only_that_mode_and_its_command_resumes_it(tmp_path, capsys
     assert cli.main(both) == cli.EXIT_USER_ERROR
     assert "modes" in capsys.readouterr().err
     assert sorted(path.name for path in (tmp_path / "runs").iterdir()) == ["muscle-seed1"]
+
+
+def test_a_finished_run_is_reported_again_without_rebuilding_its_algorithm(tmp_path, monkeypatch):
+    """Reopening a run rebuilds its algorithm; for CMA-ES that replays every
+    generation through pycma (minutes for the frog), so a rerun of a finished
+    report, and the report itself, read the checkpoint's files instead."""
+    from frog_addon.evolve import cmaes, run
+
+    one_seed = [*TINY[2:], "--seeds", "1", "--algorithm", "cmaes", "--mode", "muscle"]
+    assert cli.main(["compare", *one_seed, "--out", str(tmp_path)]) == 0
+    folder = tmp_path / "runs" / "muscle-seed1"
+    rebuilt = []
+    real = cmaes.Cmaes.from_state_dict.__func__
+    monkeypatch.setattr(
+        cmaes.Cmaes, "from_state_dict",
+        classmethod(lambda cls, meta, arrays: rebuilt.append(1) or real(cls, meta, arrays)),
+    )  # fmt: skip
+    assert cli.main(["compare", *one_seed, "--out", str(tmp_path)]) == 0
+    assert cli.main(["compare", *one_seed, "--report-only", "--out", str(tmp_path)]) == 0
+    assert rebuilt == []
+    # what the files say is what the rebuilt algorithm says
+    generation, best, history = run.checkpoint_best(folder)
+    optimizer = EvolutionRun.resume(folder, nthread=1).optimizer
+    assert rebuilt == [1]
+    assert generation == optimizer.generation == len(history) == 2
+    assert best.tobytes() == optimizer.best_genome.tobytes()
