@@ -41,12 +41,16 @@ start: double_pole.ESP3); --network fully-recurrent ESP 3.0's and CoSyNE
 of the frog's Elman network. Both are options for the check, not defaults.
 
 Every run (each seed of each algorithm) is a generator that yields the
-episodes it needs next and gets their results back; all runs go on together
-in one double_pole.EpisodePool, which steps every running episode as one numpy
-batch. A network's result does not depend on what else is in the pool, so the
-counts are those of running each seed alone; the runs only share numpy's
-per-call cost. The times printed are CPU seconds of this process (all runs
-together, then per run).
+episodes it submits and gets their results back as they end; all runs go on
+together in one double_pole.EpisodePool, which steps every running episode as
+one numpy batch. A network's result does not depend on what else is in the
+pool, so the counts are those of running each seed alone; the runs only share
+numpy's per-call cost. Under the damping fitness a run evolves on while its
+champions are tested (seed_run): a pool step costs about a millisecond
+however few episodes it holds, so a run that waited for each 100,000-step
+test would wait 100,000 pool steps each time. The times printed are CPU
+seconds of this process (all runs together, then per run), and the pool
+steps (what the runs waited for, whatever the machine).
 
 --results FILE keeps each finished run as one JSON line (algorithm, seed, both
 counts and the settings that decide them), written as the run ends: a stopped
@@ -64,6 +68,7 @@ import os
 import statistics
 import time
 from collections.abc import Generator
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -99,10 +104,13 @@ PUBLISHED = {
 }
 PUBLISHED_SOURCE = "Gomez, Schmidhuber & Miikkulainen 2008, JMLR 9 (as quoted in issue 16)"
 
-# What a run yields: the episodes it needs next, each (genomes (P, H, L),
-# max_steps, starts (6, P) or None); it is sent back their (steps, jiggle).
+# What a run yields: the episodes it submits next, each numbered by the run
+# (0, 1, ... in the order it submits them) as (number, (genomes (P, H, L),
+# max_steps, starts (6, P) or None)); it is sent back {number: (steps,
+# jiggle)} of those of its episodes that ended since, whenever any did.
 Episodes = tuple[np.ndarray, int, "np.ndarray | None"]
-Run = Generator[list[Episodes], list[tuple[np.ndarray, np.ndarray]], tuple[int | None, int | None]]
+Answer = dict[int, tuple[np.ndarray, np.ndarray]]
+Run = Generator[list[tuple[int, Episodes]], Answer, tuple[int | None, int | None]]
 
 
 def generalisation(genome: np.ndarray) -> Episodes:
@@ -111,49 +119,151 @@ def generalisation(genome: np.ndarray) -> Episodes:
     return genomes, dp.GENERALISATION_STEPS, starts
 
 
+class _Episodes:
+    """A run's side of the pool: what it submitted, and the results come back."""
+
+    def __init__(self):
+        self.submitted = 0
+        self.new: list[tuple[int, Episodes]] = []
+        self.results: Answer = {}
+
+    def submit(self, episodes: Episodes) -> int:
+        self.new.append((self.submitted, episodes))
+        self.submitted += 1
+        return self.submitted - 1
+
+    def more(self):
+        """Hand over what was submitted; take the results of whatever ended."""
+        new, self.new = self.new, []
+        answer = yield new
+        self.results.update(answer)
+
+    def wait(self, number: int):
+        while number not in self.results:
+            yield from self.more()
+        return self.results[number]
+
+
+@dataclass
+class _Champion:
+    """A generation's champion that balanced its 1,000 training steps, and its tests."""
+
+    evaluations: int  # the run's count when it was found
+    genome: np.ndarray
+    long: int | None = None  # the number of its 100,000-step episode
+    starts: int | None = None  # of its 625 generalisation episodes
+    balances: bool | None = None
+    generalises: bool | None = None
+
+
+def _verdict(champions: list[_Champion]):
+    """Over the champions in the order found: (first balancer, first
+    generaliser) once decided; ("open", first balancer or None) when every
+    champion so far is decided and none generalises; None while an undecided
+    champion could still change the answer."""
+    first = None
+    for champion in champions:
+        if champion.balances is False:
+            continue
+        if first is None:
+            if champion.balances is None:
+                return None
+            first = champion.evaluations
+        if champion.generalises is None:
+            return None
+        if champion.generalises:
+            if champion.balances is None:
+                return None
+            return first, champion.evaluations
+    return "open", first
+
+
 def seed_run(
     algorithm: str, seed: int, fitness: str, budget: int, network: str = "elman", optimizer=None
 ) -> Run:
     """One seed of one algorithm, as a generator of the episodes it needs;
     returns (evaluations to the first 100,000-step network, to the first
     generalising one), None where the budget ran out first. `optimizer`
-    replaces the algorithm's own (tests look into it afterwards)."""
+    replaces the algorithm's own (tests look into it afterwards).
+
+    With the damping fitness a champion's tests do not change what the
+    algorithm does next (it was told the generation's fitness already), so
+    the run goes on evolving while they run, and its answer is the first
+    champion, in the order found, that passes them: the counts are those of
+    testing each champion before evolving on, without waiting 100,000 pool
+    steps for each test. Generations evolved past the answer are discarded."""
     if optimizer is None:
         length = dp.NETWORK_INPUTS + N_HIDDEN + (1 if network == "elman" else 0)
         optimizer = ALGORITHMS[algorithm](seed, length)
+    episodes = _Episodes()
+    if fitness == "steps":
+        return (yield from _steps_run(optimizer, budget, episodes))
+    champions: list[_Champion] = []
+    tested: dict[int, tuple[_Champion, str]] = {}  # episode number -> (champion, which test)
+
+    def test(champion: _Champion, which: str) -> None:
+        if which == "long":
+            champion.long = episodes.submit((champion.genome[None], dp.SOLVED_STEPS, None))
+            tested[champion.long] = champion, which
+        else:
+            champion.starts = episodes.submit(generalisation(champion.genome))
+            tested[champion.starts] = champion, which
+
+    def take_test_results() -> None:
+        for number in [number for number in tested if number in episodes.results]:
+            champion, which = tested.pop(number)
+            steps = episodes.results.pop(number)[0]
+            if which == "long":
+                champion.balances = bool(steps[0] >= dp.SOLVED_STEPS)
+                if champion.balances and champion.starts is None:
+                    test(champion, "starts")
+            else:
+                count = dp.generalisation_count(steps)
+                champion.generalises = count >= dp.GENERALISATION_NEEDED
+                if champion.generalises and champion.long is None:
+                    test(champion, "long")
+
+    while True:
+        take_test_results()
+        verdict = _verdict(champions)
+        if verdict is not None and verdict[0] != "open":
+            return verdict
+        candidate = any(c.generalises and c.balances for c in champions)
+        if optimizer.evaluations >= budget or candidate:
+            if verdict is not None:  # all decided, none generalises, no budget left
+                return verdict[1], None
+            yield from episodes.more()  # wait for tests
+            continue
+        genomes = optimizer.ask().genomes  # (N, H, L); esp's H changes with its lesion test
+        number = episodes.submit((genomes, dp.DAMPING_STEPS, None))
+        steps, jiggle = yield from episodes.wait(number)
+        del episodes.results[number]
+        fit = dp.damping_fitness(steps, jiggle)
+        optimizer.tell(-fit)
+        best = int(np.argmax(fit))
+        if steps[best] < dp.DAMPING_STEPS:
+            continue
+        # The training episode is the 100,000-step test's first 1,000 steps.
+        # Until a 100,000-step network is known, a champion is tested for that
+        # first; after, on the (cheaper) 625 starts first.
+        champion = _Champion(optimizer.evaluations, np.array(genomes[best]))
+        champions.append(champion)
+        known = any(c.balances for c in champions)
+        test(champion, "starts" if known else "long")
+
+
+def _steps_run(optimizer, budget: int, episodes: _Episodes):
+    """The steps fitness: each network trained on the 100,000-step episode; a
+    network that balances it is counted at its own place in the generation."""
     first_balancer = None
     while optimizer.evaluations < budget:
-        genomes = optimizer.ask().genomes  # (N, H, L); esp's H changes with its lesion test
+        genomes = optimizer.ask().genomes
         before = optimizer.evaluations
-        if fitness == "damping":
-            ((steps, jiggle),) = yield [(genomes, dp.DAMPING_STEPS, None)]
-            fit = dp.damping_fitness(steps, jiggle)
-            optimizer.tell(-fit)
-            best = int(np.argmax(fit))
-            if steps[best] < dp.DAMPING_STEPS:
-                continue
-            # The training episode is the 100,000-step test's first 1,000 steps.
-            # Both tests decide a solution: the cheaper one first, once a
-            # 100,000-step network was found (the long test is the slow one).
-            champion = genomes[best]
-            if first_balancer is None:
-                ((long, _),) = yield [(champion[None], dp.SOLVED_STEPS, None)]
-                if long[0] < dp.SOLVED_STEPS:
-                    continue
-                first_balancer = optimizer.evaluations
-            ((starts, _),) = yield [generalisation(champion)]
-            if dp.generalisation_count(starts) < dp.GENERALISATION_NEEDED:
-                continue
-            if first_balancer != optimizer.evaluations:  # not tested for 100,000 steps yet
-                ((long, _),) = yield [(champion[None], dp.SOLVED_STEPS, None)]
-                if long[0] < dp.SOLVED_STEPS:
-                    continue
-            return first_balancer, optimizer.evaluations
-        ((steps, _),) = yield [(genomes, dp.SOLVED_STEPS, None)]
+        steps, _ = yield from episodes.wait(episodes.submit((genomes, dp.SOLVED_STEPS, None)))
         optimizer.tell(dp.balance_cost(steps))
         for index in np.flatnonzero(steps >= dp.SOLVED_STEPS):
             first_balancer = first_balancer or before + int(index) + 1
-            ((starts, _),) = yield [generalisation(genomes[index])]
+            starts, _ = yield from episodes.wait(episodes.submit(generalisation(genomes[index])))
             if dp.generalisation_count(starts) >= dp.GENERALISATION_NEEDED:
                 return first_balancer, before + int(index) + 1
     return first_balancer, None
@@ -162,32 +272,43 @@ def seed_run(
 def run_together(runs: dict, on_result=None, **pool_options) -> dict:
     """Drive the generators `runs` ({key: seed_run(...)}) over one pool
     (pool_options: EpisodePool's task and network) until each returns;
-    {key: its return value}. on_result(key, value) is called as each run ends."""
+    {key: its return value}. on_result(key, value) is called as each run
+    ends; the episodes it still had running are cancelled."""
     pool = dp.EpisodePool(**pool_options)
-    waiting: dict = {}  # key -> the pool requests it waits for
+    owner: dict[int, tuple] = {}  # pool request -> (run key, the run's episode number)
     results: dict = {}
 
     def advance(key, answer):
         try:
-            episodes = runs[key].send(answer)
+            submitted = runs[key].send(answer)
         except StopIteration as stop:
             results[key] = stop.value
+            for request in [r for r, (k, _) in owner.items() if k == key]:
+                pool.cancel(request)
+                del owner[request]
             if on_result is not None:
                 on_result(key, stop.value)
             return
-        waiting[key] = [pool.submit(g, steps, starts) for g, steps, starts in episodes]
+        for number, (genomes, steps, starts) in submitted:
+            owner[pool.submit(genomes, steps, starts)] = key, number
+        if not any(k == key for k, _ in owner.values()):
+            raise RuntimeError(f"run {key} waits with no episode running")
 
     for key in runs:
         advance(key, None)
-    while waiting:
+    run_together.pool_steps = 0
+    while owner:
         pool.step()
+        run_together.pool_steps += 1
         if not pool.finished:
             continue
+        answers: dict = {}
+        for request in pool.finished:
+            key, number = owner.pop(request)
+            answers.setdefault(key, {})[number] = pool.pop(request)
         pool.finished.clear()
-        for key, requests in list(waiting.items()):
-            if all(pool.done(request) for request in requests):
-                del waiting[key]
-                advance(key, [pool.pop(request) for request in requests])
+        for key, answer in answers.items():
+            advance(key, answer)
     run_together.slot_steps = pool.slot_steps
     return results
 
@@ -306,7 +427,8 @@ def main() -> None:
     print(
         f"\n{len(runs)} runs here: {cpu:.0f} CPU s ({cpu / max(len(runs), 1):.1f} per run), "
         f"{elapsed:.0f} s "
-        f"wall, {run_together.slot_steps:,} network-actions simulated"
+        f"wall, {run_together.pool_steps:,} pool steps, "
+        f"{run_together.slot_steps:,} network-actions simulated"
     )
     for algorithm in algorithms:
         balancers = [results[algorithm, seed][0] for seed in seeds]

@@ -389,6 +389,17 @@ class EpisodePool:
             result.remaining -= int(mine.sum())
             if result.remaining == 0:
                 self.finished.append(request)
+        self._free(slots)
+
+    def cancel(self, request: int) -> None:
+        """Drop a request, done or not: its running episodes end, without results."""
+        self._requests.pop(request)
+        if request in self.finished:
+            self.finished.remove(request)
+        self._free(np.flatnonzero(self.live[: self.used] & (self.request[: self.used] == request)))
+
+    def _free(self, slots: np.ndarray) -> None:
+        """End the episodes of `slots`: zeroed, for new networks to take."""
         self.live[slots] = False
         self.state[:, slots] = 0.0
         self.hidden[:, slots] = 0.0

@@ -190,6 +190,24 @@ def test_the_pool_gives_each_network_its_own_episode_whatever_shares_it():
             assert window == pytest.approx(sum(sums[-100:]), rel=1e-12)
 
 
+def test_a_cancelled_request_ends_its_episodes_and_leaves_the_others_alone():
+    kept = random_genomes(3, 30, -6, 6, hidden=3)
+    dropped = random_genomes(4, 2000, -6, 6, hidden=3)
+    pool = dp.EpisodePool()
+    keep = pool.submit(kept, 400)
+    drop = pool.submit(dropped, 400)
+    pool.step()
+    running = int(pool.live[: pool.used].sum())
+    pool.cancel(drop)
+    assert int(pool.live[: pool.used].sum()) < running  # its running episodes ended
+    assert not (pool.live[: pool.used] & (pool.request[: pool.used] == drop)).any()
+    with pytest.raises(KeyError):
+        pool.done(drop)
+    solo = dp.EpisodePool()
+    np.testing.assert_array_equal(pool.run(keep), solo.run(solo.submit(kept, 400)))
+    assert pool.finished == [keep]
+
+
 def test_damping_fitness_against_an_independent_episode_loop():
     genomes = random_genomes(7, 8, -3, 3)
     pool = dp.EpisodePool()
@@ -305,6 +323,59 @@ def test_runs_driven_together_equal_runs_driven_alone():
         assert states_a[name][0]["evaluations"] >= 600
         for array in states_a[name][1]:
             np.testing.assert_array_equal(states_a[name][1][array], states_b[name][1][array])
+
+
+def champion_tested_before_evolving_on(optimizer, budget):
+    """The protocol written plainly: after each generation its champion, if it
+    balanced the training episode, is tested (100,000 steps, then the 625
+    starts) before the next generation is asked for."""
+    first = None
+    while optimizer.evaluations < budget:
+        genomes = optimizer.ask().genomes
+        pool = dp.EpisodePool()
+        steps, jiggle = pool.run(pool.submit(genomes, dp.DAMPING_STEPS))
+        fitness = dp.damping_fitness(steps, jiggle)
+        optimizer.tell(-fitness)
+        best = int(np.argmax(fitness))
+        if steps[best] < dp.DAMPING_STEPS:
+            continue
+        if dp.balance_steps(genomes[best][None], dp.SOLVED_STEPS)[0] < dp.SOLVED_STEPS:
+            continue
+        first = first or optimizer.evaluations
+        if dp.generalisation_successes(genomes[best]) >= dp.GENERALISATION_NEEDED:
+            return first, optimizer.evaluations
+    return first, None
+
+
+def test_evolving_on_while_champions_are_tested_gives_the_counts_of_testing_first(monkeypatch):
+    from bench import bench_double_pole as bench
+
+    # Shorter episodes, so that champions are tested (and some pass) within a
+    # small budget; both ways read the same constants.
+    monkeypatch.setattr(dp, "DAMPING_STEPS", 100)
+    monkeypatch.setattr(dp, "SOLVED_STEPS", 200)
+    monkeypatch.setattr(dp, "GENERALISATION_STEPS", 100)
+    monkeypatch.setattr(dp, "GENERALISATION_NEEDED", 100)
+    keys = [("cosyne", 0), ("cmaes", 1), ("cmaes", 5)]
+    budget = 900
+    length = dp.NETWORK_INPUTS + bench.N_HIDDEN + 1
+    pipelined = {key: bench.ALGORITHMS[key[0]](key[1], length) for key in keys}
+    runs = {
+        key: bench.seed_run(*key, "damping", budget, optimizer=optimizer)
+        for key, optimizer in pipelined.items()
+    }
+    results = bench.run_together(runs)
+    expected = {
+        key: champion_tested_before_evolving_on(bench.ALGORITHMS[key[0]](key[1], length), budget)
+        for key in keys
+    }
+    assert results == expected
+    # the check can tell: a 200-step network that did not generalise, one
+    # that did, and a generalising one found after the first 200-step one
+    assert expected == {("cosyne", 0): (640, None), ("cmaes", 1): (510, 510),
+                        ("cmaes", 5): (750, 825)}  # fmt: skip
+    # and the runs evolved on while their champions were tested
+    assert pipelined["cmaes", 1].evaluations > 510 and pipelined["cmaes", 5].evaluations > 825
 
 
 def test_a_results_file_keeps_finished_runs_and_a_rerun_skips_them(
