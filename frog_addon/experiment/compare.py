@@ -158,9 +158,7 @@ class Comparison:
                 folder = self.run_folder(mode, seed)
                 settings = self.settings.run_settings(mode, seed)
                 spec = default_spec(mode, self.settings)
-                done = _finished_history(folder, settings.generations) is not None
-                if done and _trajectory_is_current(folder):
-                    self._check_saved(folder, spec, settings, report_only=False)
+                if self._done(folder, spec, settings):
                     continue
                 run = self._open(folder, spec, settings)
                 runs.append((run_name(mode, seed), folder, settings.generations))
@@ -248,14 +246,10 @@ class Comparison:
 
         folder = self.run_folder(mode, seed)
         settings = self.settings.run_settings(mode, seed)
-        finished = _finished_history(folder, settings.generations) is not None
-        if report_only and not finished:
+        if report_only and _finished_history(folder, settings.generations) is None:
             return False
         spec = default_spec(mode, self.settings)
-        if finished and _trajectory_is_current(folder):
-            # Checked, not reopened: reopening rebuilds the algorithm's state
-            # (for CMA-ES a replay of every generation), which a done run does not need.
-            self._check_saved(folder, spec, settings, report_only)
+        if self._done(folder, spec, settings, report_only):
             return False
         run = self._open(folder, spec, settings, report_only)
         name = run_name(mode, seed)
@@ -272,6 +266,18 @@ class Comparison:
         # replay is exact (bit-identical to the evaluation), so redoing it is safe
         run.replay_best()
         self.log(f"{name}: finished, best fitness {run.best_fitness:.2f}")
+        return True
+
+    def _done(self, folder: Path, spec: FrogSpec, settings: RunSettings,
+              report_only: bool = False) -> bool:
+        """Whether the run in `folder` is finished and replayed (checked to be
+        this comparison's, not reopened: reopening rebuilds the algorithm's
+        state, for CMA-ES a replay of every generation)."""
+        if _finished_history(folder, settings.generations) is None:
+            return False
+        if not _trajectory_is_current(folder):
+            return False
+        self._check_saved(folder, spec, settings, report_only)
         return True
 
     def _open(self, folder: Path, spec: FrogSpec, settings: RunSettings,
