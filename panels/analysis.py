@@ -9,7 +9,7 @@ the joint's range, recomputed live while a point or body is dragged.
 
 The recompute (`LiveAnalysis.refresh`) reads the scene into a spec and has
 the core sweep only the shown joints (`analysis.analyse(..., two_joint_grids=
-False)`); bench/bench_analysis.py times it. A depsgraph update that touches
+False)`); lab/bench_analysis.py times it. A depsgraph update that touches
 a frog object asks for one; a timer DEBOUNCE_S later does it, so a drag that
 sends an update per mouse move costs one recompute per DEBOUNCE_S. In
 background mode no timer fires: call `flush` yourself.

@@ -1,6 +1,6 @@
 """Does the physics setting change what evolution finds? The paper frog
 evolved with the paper's Table 2 settings (as `evolve`) under a physics
-candidate of bench/physics_candidates.py, seed by seed:
+candidate of lab/physics_candidates.py, seed by seed:
 
 - `default`: the shipped per-mode settings (frog_addon/sim/mjcf.py: PHYSICS,
   DEFAULT_SUBSTEPS), i.e. what `evolve` runs: its best fitness equals an
@@ -24,7 +24,7 @@ candidate of bench/physics_candidates.py, seed by seed:
 folder of today's physics) under the default, v1 and the converged reference
 of frog_addon/sim/guards.py (40 substeps, implicitfast, tolerance 1e-12), to
 tell which physics a gait evolved under survives the converged physics;
-`--every-candidate` under every candidate of bench/physics_candidates.py,
+`--every-candidate` under every candidate of lab/physics_candidates.py,
 with the gait bound of docs/model.md ("Physics settings"): each network that
 jumps GAIT_JUMPS times or more under the reference does so under the
 candidate. `example` ships such a network
@@ -47,7 +47,6 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.physics_candidates import CANDIDATES, REFERENCE, V1, Candidate
 from frog_addon.evolve.run import RunSettings
 from frog_addon.evolve.trajectory import replay
 from frog_addon.model import files
@@ -56,9 +55,10 @@ from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
 from frog_addon.sim.metrics import episode_metrics
 from frog_addon.sim.variants import preset
+from lab.physics_candidates import CANDIDATES, REFERENCE, V1, Candidate
 
 # The physics candidates by a short key (c0, c1, ...: their index in
-# bench/physics_candidates.CANDIDATES), with their descriptions.
+# lab/physics_candidates.CANDIDATES), with their descriptions.
 CANDIDATE_NAMES = {f"c{index}": candidate.name for index, candidate in enumerate(CANDIDATES)}
 
 
@@ -128,7 +128,7 @@ def replay_table(mode: str, preset_name: str, sources: list[Path],
                  every_candidate: bool = False) -> list[str]:
     """Markdown rows: each network's metrics under default, v1 and reference
     physics, or (`every_candidate`) one row per physics candidate of
-    bench/physics_candidates.py with every network's
+    lab/physics_candidates.py with every network's
     fitness / forward / jumps and the gait bound's verdict."""
     if not every_candidate:
         table = replay_metrics(mode, preset_name, sources, ["default", "v1", "reference"])

@@ -207,7 +207,7 @@ def sin_cos_small(x) -> tuple[np.ndarray, np.ndarray]:
     """sin_cos(x), the same bits, quicker where every |x| rounds to the first
     quadrant (|x| * 2/pi <= 1/2: there the reduction leaves x as it is, with a
     zero tail, so the kernels alone give sin_cos's values); otherwise sin_cos.
-    For arrays of small angles (the double pole's, bench/double_pole.py)."""
+    For arrays of small angles (the double pole's, lab/double_pole.py)."""
     x = np.asarray(x, dtype=np.float64)
     if x.size == 0 or not np.rint(np.abs(x).max() * _INV_PIO2) == 0.0:
         return sin_cos(x)

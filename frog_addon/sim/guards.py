@@ -2,7 +2,7 @@
 episodes (how it comes to rest, how far the all-extensors pulse throws it),
 the converged reference they are measured against, and how far a setting may
 move the frog from it (docs/model.md, "Physics settings"). The tests check
-the MJCF default with them; bench/physics_study.py measures every candidate.
+the MJCF default with them; lab/physics_study.py measures every candidate.
 
   resting = rest(compiled, spec)        # Rest: torso height, joint angles after 1 s
   jump = extensor_jump(compiled)        # Jump: flight time, head rise (muscle mode)

@@ -121,7 +121,7 @@ class PhysicsSettings:
         }
 
 
-# The settings each control mode gets, chosen by bench/physics_study.py
+# The settings each control mode gets, chosen by lab/physics_study.py
 # (docs/model.md, "Physics settings"): per mode the cheapest inside the
 # bounds of guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
 # the muscles' velocity term explicit, joint damping implicit) at 10 substeps,
@@ -416,7 +416,7 @@ class ServoLine:
     per_rad_s_nms for each rad/s turned that way (force-velocity); slope 0: a
     constant cap. (The muscles' torque-angle dependence is left out: their
     moment arms change over a joint's range, and the line through the initial
-    pose was further from it than a constant; bench/bench_servo_limits.py.)"""
+    pose was further from it than a constant; lab/bench_servo_limits.py.)"""
 
     torque_nm: float
     per_rad_s_nms: float = 0.0

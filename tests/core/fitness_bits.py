@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from bench import double_pole
 from frog_addon.evolve.esp import Esp, EspSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.controller import ElmanNetworks, NetworkShape
 from frog_addon.sim.evaluation import BatchEvaluator
+from lab import double_pole
 
 try:  # numpy 2
     from numpy._core import _multiarray_umath as numpy_simd

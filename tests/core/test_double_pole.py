@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from bench import double_pole as dp
 from frog_addon.sim.controller import ElmanNetworks, NetworkShape
+from lab import double_pole as dp
 
 
 def scalar_accelerations(x_dot, t1, t1_dot, t2, t2_dot, force):
@@ -294,9 +294,9 @@ def test_the_fully_recurrent_network_acts_with_its_first_unit():
 
 
 def test_runs_driven_together_equal_runs_driven_alone():
-    from bench import bench_double_pole as bench
     from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
     from frog_addon.evolve.esp import Esp, EspSettings
+    from lab import bench_double_pole as bench
 
     def optimizers():
         return {
@@ -348,7 +348,7 @@ def champion_tested_before_evolving_on(optimizer, budget):
 
 
 def test_evolving_on_while_champions_are_tested_gives_the_counts_of_testing_first(monkeypatch):
-    from bench import bench_double_pole as bench
+    from lab import bench_double_pole as bench
 
     # Shorter episodes, so that champions are tested (and some pass) within a
     # small budget; both ways read the same constants.
@@ -381,7 +381,7 @@ def test_evolving_on_while_champions_are_tested_gives_the_counts_of_testing_firs
 def test_a_results_file_keeps_finished_runs_and_a_rerun_skips_them(
     tmp_path, monkeypatch, capsys
 ):
-    from bench import bench_double_pole as bench
+    from lab import bench_double_pole as bench
 
     results = tmp_path / "results.jsonl"
 

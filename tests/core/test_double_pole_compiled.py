@@ -1,4 +1,4 @@
-"""The compiled step of the double pole's episode pool (bench/double_pole_compiled.py)
+"""The compiled step of the double pole's episode pool (lab/double_pole_compiled.py)
 against numpy's step and portable_math, bit for bit."""
 
 import json
@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench import double_pole as dp
-from bench import double_pole_compiled as compiled
 from frog_addon.model import portable_math
+from lab import double_pole as dp
+from lab import double_pole_compiled as compiled
 
 
 def bits(values):

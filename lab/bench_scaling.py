@@ -1,6 +1,6 @@
 """How the evaluation's cost grows with the creature and the population.
 
-  nice -n 10 .venv-bpy45/bin/python -m bench.bench_scaling
+  nice -n 10 .venv-bpy45/bin/python -m lab.bench_scaling
 
 Creatures are built with the core's model API (model.spec: Body, HingeJoint,
 VirtualMuscle, Eye, LightSource) and exported by sim.mjcf like any frog:

@@ -1,8 +1,8 @@
 """Overhead of the Ray backend against the local one, side by side, and the
 chunk size that keeps it low; an estimate of the speed-up on N machines.
 
-    .venv-bpy45/bin/python -m bench.bench_ray                 # the paper's generation
-    .venv-bpy45/bin/python -m bench.bench_ray --repeats 5 --chunk-sizes 50,25,10
+    .venv-bpy45/bin/python -m lab.bench_ray                 # the paper's generation
+    .venv-bpy45/bin/python -m lab.bench_ray --repeats 5 --chunk-sizes 50,25,10
 
 One generation of the paper's size: 100 networks (13-20-11, muscle mode, the
 paper frog) for 200 control steps, genomes drawn as ESP draws its first

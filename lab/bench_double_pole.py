@@ -1,11 +1,11 @@
 """Double pole balancing without velocities: ESP, CoSyNE and CMA-ES, as published.
 
 The external check of the engine's algorithms on the task as Gomez's and
-Stanley's code define it (bench/double_pole.py), reported the way the
+Stanley's code define it (lab/double_pole.py), reported the way the
 literature reports it, with the published figures beside ours:
 
-  .venv-bpy45/bin/python -m bench.bench_double_pole --seeds 50
-  .venv-bpy45/bin/python -m bench.bench_double_pole --algorithms esp-paper --fitness steps
+  .venv-bpy45/bin/python -m lab.bench_double_pole --seeds 50
+  .venv-bpy45/bin/python -m lab.bench_double_pole --algorithms esp-paper --fitness steps
 
 Per seed and algorithm, two counts of evaluated networks:
 
@@ -44,12 +44,12 @@ Every run (each seed of each algorithm) is a generator that yields the
 episodes it submits and gets their results back as they end; all runs go on
 together in one double_pole.EpisodePool, which steps every running episode as
 one batch: numpy's, or where numba is installed (the requirements pin it)
-bench/double_pole_compiled.py's loop, which gives the same bits. A
+lab/double_pole_compiled.py's loop, which gives the same bits. A
 network's result does not depend on what else is in the pool, so the counts
 are those of running each seed alone; the runs only share the per-call cost.
 Under the damping fitness a run evolves on while its champions are tested
 (seed_run): a numpy pool step costs about a millisecond however few
-episodes it holds (bench/bench_double_pole_step.py), so a run that waited
+episodes it holds (lab/bench_double_pole_step.py), so a run that waited
 for each 100,000-step test would wait 100,000 pool steps each time. The
 times printed are CPU seconds of this process (all runs together, then per
 run), and the pool steps (what the runs waited for, whatever the machine).
@@ -77,10 +77,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bench import double_pole as dp
 from frog_addon.evolve.cmaes import Cmaes, CmaesSettings
 from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
 from frog_addon.evolve.esp import Esp, EspSettings
+from lab import double_pole as dp
 
 N_HIDDEN = 5
 

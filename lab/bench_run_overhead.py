@@ -1,7 +1,7 @@
 """Where a paper-scale run's time goes beyond the open-loop floor of its
 generations.
 
-  nice -n 10 .venv-bpy45/bin/python -m bench.bench_run_overhead --generations 4
+  nice -n 10 .venv-bpy45/bin/python -m lab.bench_run_overhead --generations 4
 
 Per mode, a real EvolutionRun (the paper preset, the paper's ESP, seed 1) in a
 temporary folder, one generation per `run.run(max_generations=1)` call, each
@@ -38,11 +38,11 @@ import mujoco
 import numpy as np
 from mujoco import batch as mujoco_batch
 
-from bench.bench_evaluation import recorded_controls
 from frog_addon.evolve.run import EvolutionRun, RunSettings
 from frog_addon.model import presets
 from frog_addon.sim import controller
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from lab.bench_evaluation import recorded_controls
 
 MODES = ("muscle", "skeleton")
 

@@ -1,6 +1,6 @@
 """How fast ESP's batched evaluation is, measured side by side in one run.
 
-  .venv-bpy45/bin/python -m bench.bench_evaluation --repeats 5
+  .venv-bpy45/bin/python -m lab.bench_evaluation --repeats 5
 
 1. Evaluation efficiency: control steps per second of BatchEvaluator.evaluate
    (networks, inputs, divergence checks, sensors brought up to date) divided

@@ -1,6 +1,6 @@
 """EpisodePool.step compiled with numba: the same bits, without numpy's per-call cost.
 
-The numpy step (bench/double_pole.py) makes about 400 array calls per action;
+The numpy step (lab/double_pole.py) makes about 400 array calls per action;
 each costs about a microsecond whatever the width, and each also writes its
 temporaries, so a pool step costs a millisecond or more even when only one
 episode runs (a champion's 100,000-step test, a CMA-ES run of 15 networks) and
@@ -28,8 +28,8 @@ import math
 import numpy as np
 from numba import njit
 
-from bench import double_pole as dp
 from frog_addon.model import portable_math as pm
+from lab import double_pole as dp
 
 # numba freezes global arrays into the compiled code (tuples indexed in a
 # loop cost it several times more).

@@ -1,8 +1,8 @@
 """Where a control step's physics time goes: MuJoCo's own per-stage timers
 (`MjData.timer`) for both modes of the paper frog, driven by evolved
-controllers, for each physics setting of bench/physics_candidates.py.
+controllers, for each physics setting of lab/physics_candidates.py.
 
-  nice -n 10 .venv-bpy45/bin/python -m bench.bench_physics_profile [--settings 0 7]
+  nice -n 10 .venv-bpy45/bin/python -m lab.bench_physics_profile [--settings 0 7]
 
 Each evolved controller (12 per mode) runs its episode on one MjData as the
 evaluator does (substeps x mj_step, then mj_forward for the sensors); the
@@ -23,10 +23,10 @@ import os
 import mujoco
 import numpy as np
 
-from bench.physics_candidates import CANDIDATES, MODES, default_spec, evolved_controllers
 from frog_addon.sim.controller import ElmanNetworks
 from frog_addon.sim.evaluation import ControlIO
 from frog_addon.sim.mjcf import initial_data
+from lab.physics_candidates import CANDIDATES, MODES, default_spec, evolved_controllers
 
 STAGES = (
     ("step", mujoco.mjtTimer.mjTIMER_STEP),

@@ -1,6 +1,6 @@
 """The double pole's episode step, numpy against compiled (numba), side by side.
 
-  python -m bench.bench_double_pole_step [--repeats 5] [--steps 200]
+  python -m lab.bench_double_pole_step [--repeats 5] [--steps 200]
 
 Per pool width (1 episode, as a champion's 100,000-step test; 15, a CMA-ES
 generation; 625, a generalisation test; 10,000, many runs together), the
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench import double_pole as dp
+from lab import double_pole as dp
 
 WIDTHS = (1, 15, 625, 10_000)
 BALANCER = Path(__file__).parents[1] / "tests" / "fixtures" / "double_pole_balancer.json"

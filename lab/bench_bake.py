@@ -1,8 +1,8 @@
 """Bake speed and UI responsiveness, measured side by side in one run, in the
 bpy module (Blender 4.5 or 5.3, background mode).
 
-  .venv-bpy45/bin/python -m bench.bench_bake --repeats 5
-  .venv-bpy53/bin/python -m bench.bench_bake --repeats 5 --skip-stall
+  .venv-bpy45/bin/python -m lab.bench_bake --repeats 5
+  .venv-bpy53/bin/python -m lab.bench_bake --repeats 5 --skip-stall
 
 1. Bake: the add-on's bake (F-curves filled with keyframe_points.add +
    foreach_set) of one replayed paper-frog trajectory (16 bodies, 201 frames,

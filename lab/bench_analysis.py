@@ -1,8 +1,8 @@
 """The Muscle Analysis panel's live recompute, timed in the bpy module
 (Blender 4.5 or 5.3, background mode) on the paper frog.
 
-  .venv-bpy45/bin/python -m bench.bench_analysis --repeats 30
-  .venv-bpy53/bin/python -m bench.bench_analysis --repeats 30
+  .venv-bpy45/bin/python -m lab.bench_analysis --repeats 30
+  .venv-bpy53/bin/python -m lab.bench_analysis --repeats 30
 
 The knee extensor's insertion is active and is moved 0.1 mm before every
 recompute, as a drag would move it. Timed side by side in one run:

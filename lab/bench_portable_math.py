@@ -1,6 +1,6 @@
 """The cost of portable_math against numpy's CPU-dependent kernels, side by side.
 
-  python -m bench.bench_portable_math [--repeats 5] [--networks 100]
+  python -m lab.bench_portable_math [--repeats 5] [--networks 100]
 
 Prints (1) microseconds per call at the shapes of one control step of a
 paper-scale generation (100 networks of 20 hidden units), numpy vs portable,

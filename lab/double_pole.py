@@ -1,8 +1,8 @@
 """Double pole balancing without velocity inputs: the external check of the
-evolution algorithms (bench/bench_double_pole.py).
+evolution algorithms (lab/bench_double_pole.py).
 
 A benchmark task, not part of the add-on (so not in the extension zip): used by
-bench/bench_double_pole.py and tests/core/test_double_pole.py.
+lab/bench_double_pole.py and tests/core/test_double_pole.py.
 
 Two poles of different lengths hinged side by side on a cart, the network sees
 only the cart position and the two pole angles (not the velocities), so it must
@@ -217,7 +217,7 @@ class EpisodePool:
         4 + H + 1)) or "fully-recurrent" (ESP 3.0's and CoSyNE 1.1's
         FullyRecurrentNetwork, relax 1: no output layer, the action is hidden
         unit 0's activation; genomes (P, H, 4 + H)). compiled: step with
-        bench/double_pole_compiled.py (numba; the same bits, much quicker),
+        lab/double_pole_compiled.py (numba; the same bits, much quicker),
         or with numpy; None: compiled where numba is installed."""
         if network not in NETWORKS:
             raise ValueError(f"network must be one of {NETWORKS}, got {network!r}")
@@ -225,7 +225,7 @@ class EpisodePool:
             compiled = importlib.util.find_spec("numba") is not None
         self._compiled = None
         if compiled:
-            from bench import double_pole_compiled
+            from lab import double_pole_compiled
 
             self._compiled = double_pole_compiled.step
         self.task = task

@@ -1,9 +1,9 @@
 """Which MuJoCo settings the frog's physics needs: how far each candidate
 setting moves the frog from a converged reference, and what it costs.
 
-  nice -n 10 .venv-bpy45/bin/python -m bench.physics_study --repeats 3
+  nice -n 10 .venv-bpy45/bin/python -m lab.physics_study --repeats 3
 
-Per candidate (bench/physics_candidates.py), against guards.REFERENCE_*
+Per candidate (lab/physics_candidates.py), against guards.REFERENCE_*
 (40 substeps, tolerance 1e-12), with the bounds of frog_addon/sim/guards.py:
 
 (a) rest (guards.rest): the relaxed muscle frog and the servo-held skeleton
@@ -50,7 +50,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from bench.physics_candidates import (
+from frog_addon.evolve.trajectory import replay
+from frog_addon.sim import guards
+from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from lab.physics_candidates import (
     CANDIDATES,
     MODES,
     REFERENCE,
@@ -61,9 +64,6 @@ from bench.physics_candidates import (
     evolved_controllers,
     run_controllers,
 )
-from frog_addon.evolve.trajectory import replay
-from frog_addon.sim import guards
-from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
 from tools.physics_audit import audit_genome
 
 

@@ -1,7 +1,7 @@
 """The GPU backend (MuJoCo Warp) against the CPU batch, measured side by side in one run.
 
-  .venv-gpu/bin/python -m bench.bench_warp                    # on a GPU machine, < 10 min
-  .venv-gpu/bin/python -m bench.bench_warp --device cpu --worlds 4 8 --steps 5 --repeats 1
+  .venv-gpu/bin/python -m lab.bench_warp                    # on a GPU machine, < 10 min
+  .venv-gpu/bin/python -m lab.bench_warp --device cpu --worlds 4 8 --steps 5 --repeats 1
 
 For each control mode of the paper frog:
 

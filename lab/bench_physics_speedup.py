@@ -1,7 +1,7 @@
 """A paper-scale generation with today's physics settings against those of
 commit 8722dd5, side by side in one run.
 
-  nice -n 10 .venv-bpy45/bin/python -m bench.bench_physics_speedup --repeats 7
+  nice -n 10 .venv-bpy45/bin/python -m lab.bench_physics_speedup --repeats 7
 
 Both frogs are built from the same preset by today's mjcf.py: one with the
 MJCF defaults, one with physics_candidates.V1 (10 substeps and 8722dd5's
@@ -24,9 +24,9 @@ import time
 import mujoco
 import numpy as np
 
-from bench.physics_candidates import MODES, N_HIDDEN, V1, default_spec, evolved_controllers
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
 from frog_addon.sim.mjcf import build_model
+from lab.physics_candidates import MODES, N_HIDDEN, V1, default_spec, evolved_controllers
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """Which servo is as strong as the muscles: the two constructions of issue 11.
 
-  .venv-bpy45/bin/python -m bench.bench_servo_limits
+  .venv-bpy45/bin/python -m lab.bench_servo_limits
 
 The skeleton frog's servo should have, in each direction, the strength
 envelope of the muscles that would drive its joint: the torque they give at
