@@ -8,7 +8,7 @@ full activation at each angle and speed. Both candidates are built on the
 shipped frog's muscles (the 2 cm knee lever):
 
 - damping: constant caps per direction (paper-v1's servo) and a joint damping
-  of the sum of U B r^2 over all muscles crossing the joint (tools/ablations.py's
+  of the sum of U B r^2 over all muscles crossing the joint (lab/ablations.py's
   servo-speed variant);
 - envelope: `servo_limit = "muscle-envelope"`, the servo and two one-sided
   limiter actuators per joint (mjcf._write_servos): per direction the muscles'

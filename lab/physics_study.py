@@ -18,7 +18,7 @@ Per candidate (lab/physics_candidates.py), against guards.REFERENCE_*
     of the 100 with the reference's; the head paths of the 12 best evolved
     controllers (median over them of the largest distance from the
     reference's path, mm);
-audit (tools/physics_audit.py) over the 12 best controllers' episodes: the
+audit (lab/physics_audit.py) over the 12 best controllers' episodes: the
     deepest floor penetration (mm) and the most mechanical energy an episode
     gained beyond its actuators' positive work (J: energy the integrator made);
 cost: the 100 evolved networks through BatchEvaluator (a paper-scale
@@ -53,6 +53,7 @@ import numpy as np
 from frog_addon.evolve.trajectory import replay
 from frog_addon.sim import guards
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from lab.physics_audit import audit_genome
 from lab.physics_candidates import (
     CANDIDATES,
     MODES,
@@ -64,7 +65,6 @@ from lab.physics_candidates import (
     evolved_controllers,
     run_controllers,
 )
-from tools.physics_audit import audit_genome
 
 
 @dataclass

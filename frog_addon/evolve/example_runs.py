@@ -124,7 +124,7 @@ def save_example(run_folder, folder, description: str, source: dict) -> Path:
 def save_network_example(folder, spec: FrogSpec, settings: RunSettings, genome: np.ndarray,
                          description: str, source: dict) -> Path:
     """Write a network evolved elsewhere (not in a run folder of this model and
-    physics, e.g. tools/physics_ablation.py's) as an example run into `folder`.
+    physics, e.g. lab/physics_ablation.py's) as an example run into `folder`.
     The fitness recorded with it is its replay's on `spec` as this code
     builds it, so a load replays to it bit for bit; `source` must say where
     the network came from."""

@@ -44,7 +44,7 @@ HEAD_RISE_RELATIVE = 0.05
 # kept (Spearman's rank correlation at least 0.95)
 FITNESS_RELATIVE = 0.01
 SPEARMAN = 0.95
-# tools/physics_audit.py over the best controllers' episodes: the median of
+# lab/physics_audit.py over the best controllers' episodes: the median of
 # their deepest floor penetrations at most this much deeper than the
 # reference's (a single episode's deepest is one chaotic impact: even the
 # reference's range over 12 controllers is 2-9 mm)

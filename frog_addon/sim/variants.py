@@ -1,7 +1,7 @@
 """The named presets: what `--preset NAME` and Blender's *Create Paper Frog*
 build. "paper" is the frog the project ships, "paper-v1" the first model
 (kept so that earlier figures can be regenerated), and "paper-v1-..." the
-hypothesis tests of docs/results.md that `tools/ablations.py` evolves:
+hypothesis tests of docs/results.md that `lab/ablations.py` evolves:
 
 - paper-v1-servo-speed: each hinge damped by the muscles' torque-speed slope
   (hypothesis 1; the moment arms are MuJoCo's, hence this module is in sim);

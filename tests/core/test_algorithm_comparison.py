@@ -1,4 +1,4 @@
-"""tools/algorithm_comparison.py: the muscle-only reports of two algorithms
+"""lab/algorithm_comparison.py: the muscle-only reports of two algorithms
 become one table and one figure; other reports are refused with an error."""
 
 import csv
@@ -6,7 +6,7 @@ import csv
 import pytest
 
 from frog_addon.cli import main as cli
-from tools import algorithm_comparison
+from lab import algorithm_comparison
 
 TINY = [
     "--seeds", "2", "--generations", "2", "--subpop-size", "4", "--trials", "2",

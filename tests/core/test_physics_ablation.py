@@ -1,4 +1,4 @@
-"""tools/physics_ablation.py evolves as `evolve` does: under the default
+"""lab/physics_ablation.py evolves as `evolve` does: under the default
 physics its best network and fitness are an EvolutionRun's, bit for bit, so
 that a difference under another physics candidate is the physics' alone."""
 
@@ -9,7 +9,7 @@ from frogs import short_frog
 
 from frog_addon.evolve.run import EvolutionRun, RunSettings
 from frog_addon.sim import mjcf
-from tools import physics_ablation
+from lab import physics_ablation
 
 
 def test_the_default_candidate_evolves_as_an_evolution_run(tmp_path):

@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 def load_accuracy_tool():
     spec = importlib.util.spec_from_file_location(
-        "portable_math_accuracy", REPO / "tools" / "portable_math_accuracy.py"
+        "portable_math_accuracy", REPO / "lab" / "portable_math_accuracy.py"
     )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

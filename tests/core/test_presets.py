@@ -1,6 +1,6 @@
 """The named presets: the shipped frog ("paper"), the first model
 ("paper-v1") and its hypothesis-test variants (docs/model.md), and
-tools/ablations.py, which evolves the variants."""
+lab/ablations.py, which evolves the variants."""
 
 import dataclasses
 import json
@@ -12,7 +12,7 @@ from frog_addon.experiment.compare import finished_run
 from frog_addon.model import presets
 from frog_addon.model.spec import spec_to_dict
 from frog_addon.sim import mjcf, variants
-from tools import ablations as tool
+from lab import ablations as tool
 
 
 def knee_arms_mm(spec):

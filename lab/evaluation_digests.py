@@ -1,8 +1,8 @@
 """Digests of evaluations and short runs, to show that a change to the
 evaluation leaves every bit as it was: run it at two commits and compare.
 
-  git stash; python -m tools.evaluation_digests > before.txt; git stash pop
-  python -m tools.evaluation_digests > after.txt; diff before.txt after.txt
+  git stash; python -m lab.evaluation_digests > before.txt; git stash pop
+  python -m lab.evaluation_digests > after.txt; diff before.txt after.txt
 
 One line per case: the paper frog in both modes, symmetric networks or not,
 on 1 and 2 threads, 5, 17 and 100 random networks (fitness and the final

@@ -9,14 +9,14 @@ candidate of lab/physics_candidates.py, seed by seed:
   substeps, implicitfast), under which docs/results.md's knee-lever
   hypothesis test found the jumping gait.
 
-    python -m tools.physics_ablation v1 --mode muscle --seeds 3,4,5 --out reports/physics-v1
-    python -m tools.physics_ablation replay --mode muscle \
+    python -m lab.physics_ablation v1 --mode muscle --seeds 3,4,5 --out reports/physics-v1
+    python -m lab.physics_ablation replay --mode muscle \
         reports/physics-v1/v1-muscle-seed3.npz reports/paper10/runs/muscle-seed3
 
-    python -m tools.physics_ablation example reports/physics-v1/v1-muscle-seed3.npz \
+    python -m lab.physics_ablation example reports/physics-v1/v1-muscle-seed3.npz \
         --commit d344828 --out examples/runs/paper-muscle-gait
 
-    python -m tools.physics_ablation replay --every-candidate --mode muscle \
+    python -m lab.physics_ablation replay --every-candidate --mode muscle \
         docs/results/physics-v1/v1-muscle-seed3.npz \
         docs/results/physics-v1/v1-muscle-seed4.npz docs/results/physics-v1/v1-muscle-seed5.npz
 
@@ -174,13 +174,13 @@ def _example(argv) -> int:
     save_network_example(
         arguments.out, preset(document["preset"], control_mode=settings.mode), settings, genome,
         f"{settings.mode} frog, seed {settings.seed}, evolved 100 generations under the "
-        f"{candidate} physics (tools/physics_ablation.py; there {metrics['jumps']} jumps, "
+        f"{candidate} physics (lab/physics_ablation.py; there {metrics['jumps']} jumps, "
         f"fitness {metrics['cumulative_distance_m']:.3f}), replayed on the shipped physics",
         {"commit": arguments.commit, "generation": settings.generations,
          "evaluations": settings.generations * settings.subpop_size
          * settings.trials_per_neuron,
          "evolved_under": candidate,
-         "command": f"python -m tools.physics_ablation {candidate} --mode {settings.mode} "
+         "command": f"python -m lab.physics_ablation {candidate} --mode {settings.mode} "
                     f"--seeds {settings.seed} --out reports/physics-{candidate}"},
     )
     print(f"wrote the example run {arguments.out}")

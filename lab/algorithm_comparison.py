@@ -8,7 +8,7 @@ with the same seeds and about the same number of episodes):
         --seeds 5 --out reports/alg-cosyne
     python -m frog_addon compare --mode muscle --algorithm cmaes --generations 417 \\
         --seeds 5 --out reports/alg-cmaes
-    python -m tools.algorithm_comparison reports/alg-esp reports/alg-cosyne \\
+    python -m lab.algorithm_comparison reports/alg-esp reports/alg-cosyne \\
         reports/alg-cmaes --out docs/algorithms
 
 writes OUT/fitness_curves.png (best network so far against episodes, per

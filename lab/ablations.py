@@ -10,9 +10,9 @@ as `compare`) on the seeds given. The variants are presets of the core
 - knee-lever-servo-speed: both changes, skeleton mode: the knee-lever muscle
   frog's fair opponent.
 
-    python -m tools.ablations servo-speed --seeds 1,2,3,4,5 --out reports/servo-speed
-    python -m tools.ablations knee-lever --seeds 1,2,3,4,5 --out reports/knee-lever
-    python -m tools.ablations knee-lever-servo-speed --seeds 1,2,3,4,5 --out reports/knee-lever
+    python -m lab.ablations servo-speed --seeds 1,2,3,4,5 --out reports/servo-speed
+    python -m lab.ablations knee-lever --seeds 1,2,3,4,5 --out reports/knee-lever
+    python -m lab.ablations knee-lever-servo-speed --seeds 1,2,3,4,5 --out reports/knee-lever
 
 Each run is an ordinary `evolve` run folder, --out/MODE-VARIANT-seedS
 (rerunning resumes it); the table printed at the end is also written to

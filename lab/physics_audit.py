@@ -1,7 +1,7 @@
 """Look for physics artefacts in a run's best frog: contact penetration, joint
 and segment speeds, and the mechanical energy against the actuators' work.
 
-    .venv-bpy45/bin/python -m tools.physics_audit reports/full/runs/skeleton-seed1 [...]
+    .venv-bpy45/bin/python -m lab.physics_audit reports/full/runs/skeleton-seed1 [...]
 
 It replays the run's best network on one MjData with every physics substep
 inspected (the Trajectory only samples control frames), and prints per run:

@@ -1,7 +1,7 @@
 """The Fig.-3-style head paths (side view, one panel per control mode) of any
-finished run folders, e.g. the ablations' (tools/ablations.py):
+finished run folders, e.g. the ablations' (lab/ablations.py):
 
-    .venv-bpy45/bin/python -m tools.head_paths_figure --out docs/results/x.png \\
+    .venv-bpy45/bin/python -m lab.head_paths_figure --out docs/results/x.png \\
         reports/knee-lever/muscle-knee-lever-seed* reports/knee-lever/skeleton-*-seed*
 
 Each folder's mode and seed come from its run.json, its path from its replayed

@@ -1,6 +1,6 @@
 """portable_math's errors in ulps against x87 long double, over dense grids.
 
-  python -m tools.portable_math_accuracy [--points 1000000]
+  python -m lab.portable_math_accuracy [--points 1000000]
 
 For each function: the largest error in units of the last place of the
 correctly rounded result, where it occurs, and the share of results that are

@@ -11,10 +11,10 @@ step(nstep=substeps), forward(stage=mjSTAGE_VEL)). Every genome's final qpos
 and summed first sensor value must have one set of bits in every batch; the
 tool prints, as JSON, each genome's outcomes and where the odd ones occurred.
 
-  python -m tools.batch_bits runs/x/model.xml --rounds 4
-  python -m tools.batch_bits model.xml --reuse 1      # one persistent Batch per (size, threads)
-  python -m tools.batch_bits model.xml --shift-heap 1  # each Batch at another heap offset
-  python -m tools.batch_bits model.xml --reuse 1 --shuffle 1   # genomes change slots
+  python -m lab.batch_bits runs/x/model.xml --rounds 4
+  python -m lab.batch_bits model.xml --reuse 1      # one persistent Batch per (size, threads)
+  python -m lab.batch_bits model.xml --shift-heap 1  # each Batch at another heap offset
+  python -m lab.batch_bits model.xml --reuse 1 --shuffle 1   # genomes change slots
 
 --shift-heap mallocs (and keeps) a block of 1-4095 bytes before each Batch,
 so that the batches' buffers start at varied addresses and alignments.
