@@ -22,7 +22,7 @@ candidate of lab/physics_candidates.py, seed by seed:
 
 `replay` runs evolved networks (a .npz written here, or the best of a run
 folder of today's physics) under the default, v1 and the converged reference
-of frog_addon/sim/guards.py (40 substeps, implicitfast, tolerance 1e-12), to
+of lab/guards.py (40 substeps, implicitfast, tolerance 1e-12), to
 tell which physics a gait evolved under survives the converged physics;
 `--every-candidate` under every candidate of lab/physics_candidates.py,
 with the gait bound of docs/model.md ("Physics settings"): each network that

@@ -38,7 +38,7 @@ from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, spec_to_json
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
-from frog_addon.sim.guards import REFERENCE_PHYSICS, REFERENCE_SUBSTEPS, with_substeps
+from lab.guards import REFERENCE_PHYSICS, REFERENCE_SUBSTEPS, with_substeps
 
 MODES = ("muscle", "skeleton")
 N_HIDDEN = 20

@@ -4,7 +4,7 @@ setting moves the frog from a converged reference, and what it costs.
   nice -n 10 .venv-bpy45/bin/python -m lab.physics_study --repeats 3
 
 Per candidate (lab/physics_candidates.py), against guards.REFERENCE_*
-(40 substeps, tolerance 1e-12), with the bounds of frog_addon/sim/guards.py:
+(40 substeps, tolerance 1e-12), with the bounds of lab/guards.py:
 
 (a) rest (guards.rest): the relaxed muscle frog and the servo-held skeleton
     frog after 1 s: torso height (mm off the reference, worse mode) and the
@@ -51,8 +51,8 @@ import mujoco
 import numpy as np
 
 from frog_addon.evolve.trajectory import replay
-from frog_addon.sim import guards
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from lab import guards
 from lab.physics_audit import audit_genome
 from lab.physics_candidates import (
     CANDIDATES,

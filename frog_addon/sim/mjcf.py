@@ -123,7 +123,7 @@ class PhysicsSettings:
 
 # The settings each control mode gets, chosen by lab/physics_study.py
 # (docs/model.md, "Physics settings"): per mode the cheapest inside the
-# bounds of guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
+# bounds of lab/guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
 # the muscles' velocity term explicit, joint damping implicit) at 10 substeps,
 # the closest setting to the converged reference on paper-scale evolved
 # controllers; at 7 (issue 15's first choice) a jumping gait that the

@@ -17,7 +17,6 @@ from frog_addon.model.spec import (
     WrapCylinder,
 )
 from frog_addon.model.validation import validate
-from frog_addon.sim import guards
 from frog_addon.sim.evaluation import ControlIO
 from frog_addon.sim.mjcf import (
     build_model,
@@ -27,6 +26,7 @@ from frog_addon.sim.mjcf import (
     tendon_jacobian,
 )
 from frog_addon.sim.variants import preset
+from lab import guards
 
 
 @pytest.fixture(scope="module", params=["paper", "paper-v1"])

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..model.spec import FrogSpec
-from .evaluation import ControlIO
-from .mjcf import CompiledFrog, PhysicsSettings, initial_data
+from frog_addon.model.spec import FrogSpec
+from frog_addon.sim.evaluation import ControlIO
+from frog_addon.sim.mjcf import CompiledFrog, PhysicsSettings, initial_data
 
 REST_S = 1.0
 PULSE_S = 0.2
