@@ -1,12 +1,11 @@
 """Evolve the hypothesis tests of docs/results.md: the paper-v1 frog with one
 physically motivated change, run with the paper's Table 2 settings (the same
-as `compare`) on the seeds given. The variants are presets of the core
-(frog_addon/sim/variants.py, docs/model.md):
+as `compare`) on the seeds given. The variants are lab/variants.py's:
 
-- servo-speed (hypothesis 1): paper-v1-servo-speed in skeleton mode, each
-  hinge damped by the muscles' torque-speed slope;
-- knee-lever (hypothesis 2): paper-v1-knee-lever in muscle mode, the knee
-  extensors inserted 2 cm behind the knee instead of 1 cm;
+- servo-speed (hypothesis 1): in skeleton mode, each hinge damped by the
+  muscles' torque-speed slope;
+- knee-lever (hypothesis 2): in muscle mode, the knee extensors inserted
+  2 cm behind the knee instead of 1 cm;
 - knee-lever-servo-speed: both changes, skeleton mode: the knee-lever muscle
   frog's fair opponent.
 
@@ -14,9 +13,9 @@ as `compare`) on the seeds given. The variants are presets of the core
     python -m lab.ablations knee-lever --seeds 1,2,3,4,5 --out reports/knee-lever
     python -m lab.ablations knee-lever-servo-speed --seeds 1,2,3,4,5 --out reports/knee-lever
 
-Each run is an ordinary `evolve` run folder, --out/MODE-VARIANT-seedS
-(rerunning resumes it); the table printed at the end is also written to
---out/table-VARIANT.md.
+Each run is an ordinary `evolve --spec` run folder, --out/MODE-VARIANT-seedS
+(rerunning resumes it), of the model written to --out/VARIANT.json; the table
+printed at the end is also written to --out/table-VARIANT.md.
 """
 
 from __future__ import annotations
@@ -30,18 +29,23 @@ from frog_addon.evolve.run import CHECKPOINT_FILE
 from frog_addon.experiment.compare import finished_run
 from frog_addon.experiment.report import table_markdown
 from frog_addon.experiment.settings import CompareSettings
+from frog_addon.model.spec import save_spec
+from lab.variants import variant as variant_spec
 
-# variant -> the control mode it is evolved in; its preset is paper-v1-VARIANT
+# variant -> the control mode it is evolved in
 VARIANTS = {"servo-speed": "skeleton", "knee-lever": "muscle", "knee-lever-servo-speed": "skeleton"}
 
 
 def evolve_arguments(variant: str, seed: int, generations: int, folder: Path) -> list[str]:
-    """`python -m frog_addon` arguments that create or resume one run."""
+    """`python -m frog_addon` arguments that create or resume one run (a new
+    run's model written beside its folder)."""
     if (folder / CHECKPOINT_FILE).exists():
         return ["evolve", "--resume", str(folder)]
+    spec_file = folder.parent / f"{variant}.json"
+    save_spec(variant_spec(variant, VARIANTS[variant]), spec_file)
     table2 = CompareSettings()
     return [
-        "evolve", "--preset", f"paper-v1-{variant}", "--mode", VARIANTS[variant],
+        "evolve", "--spec", str(spec_file),
         "--seed", str(seed), "--generations", str(generations),
         "--hidden", str(table2.n_hidden), "--subpop-size", str(table2.subpop_size),
         "--trials", str(table2.trials_per_neuron),

@@ -37,7 +37,7 @@ import numpy as np
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import ControlIO
-from frog_addon.sim.variants import with_muscle_damping
+from lab.variants import with_muscle_damping
 
 SPEEDS = np.linspace(-20.0, 20.0, 9)
 ANGLE_POINTS = 9

@@ -457,7 +457,7 @@ class FROG_OT_create_paper_frog(bpy.types.Operator):
     preset: bpy.props.EnumProperty(
         name="Preset",
         description="paper: the frog the project ships; paper-v1: the first model, for earlier"
-        " figures; the others: its hypothesis tests (docs/model.md)",
+        " figures (docs/model.md)",
         items=[(name, name, "") for name in PRESETS],
         default=DEFAULT_PRESET,
     )

@@ -70,8 +70,8 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument(
         "--preset", choices=list(PRESETS),
-        help="a built-in model: paper (the shipped frog), paper-v1 (the first model) or one of "
-        "its hypothesis-test variants (docs/model.md)",
+        help="a built-in model: paper (the shipped frog) or paper-v1 (the first model; "
+        "docs/model.md)",
     )
     parser.add_argument("--spec", type=Path, help="a model saved as JSON")
 

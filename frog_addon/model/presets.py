@@ -14,9 +14,7 @@ proportions, masses and muscle strengths and the reasoning behind them.
 first model, "paper-v1", kept so that earlier figures can be regenerated)
 with a 2 cm knee-extensor lever and servos limited by the muscles' torque-
 angle and torque-speed lines (docs/model.md, "The paper frog, version 2").
-The presets by name ("paper", "paper-v1" and the hypothesis-test variants
-of docs/results.md, one of which needs MuJoCo's moment arms) are
-`sim.variants.PRESETS`.
+The presets by name ("paper", "paper-v1") are `sim.variants.PRESETS`.
 
 How the muscles keep their moment arm's sign (the paper's via points): a
 muscle crossing a hinge passes through a via point on the parent segment's

@@ -13,6 +13,7 @@ from frog_addon.model import presets
 from frog_addon.model.spec import spec_to_dict
 from frog_addon.sim import mjcf, variants
 from lab import ablations as tool
+from lab.variants import variant
 
 
 def knee_arms_mm(spec):
@@ -61,7 +62,7 @@ def test_the_longer_knee_lever_lengthens_only_the_knee_extensors_arm():
     assert before["knee_extensor.L"] == pytest.approx(2.88, abs=0.01)
     assert after["knee_extensor.L"] == pytest.approx(4.33, abs=0.01)
     assert after["knee_flexor.L"] == pytest.approx(before["knee_flexor.L"], abs=1e-9)
-    assert variants.preset("paper-v1-knee-lever").muscles == presets.paper_frog().muscles
+    assert variant("knee-lever").muscles == presets.paper_frog().muscles
 
 
 def test_the_servo_limit_changes_nothing_in_muscle_mode():
@@ -71,7 +72,7 @@ def test_the_servo_limit_changes_nothing_in_muscle_mode():
 
 
 def test_servo_speed_damps_every_hinge_a_muscle_crosses():
-    spec = variants.preset("paper-v1-servo-speed", "skeleton")
+    spec = variant("servo-speed", "skeleton")
     v1 = {joint.name: joint for joint in presets.paper_frog_v1().joints}
     for joint in spec.joints:
         added = joint.damping_nms_per_rad - v1[joint.name].damping_nms_per_rad
@@ -87,10 +88,10 @@ def test_servo_speed_damps_every_hinge_a_muscle_crosses():
 
 def test_both_changes_damp_the_knee_by_the_longer_levers_slope_too():
     def knee_damping(name):
-        spec = variants.preset(name, "skeleton")
+        spec = variant(name, "skeleton")
         return next(j.damping_nms_per_rad for j in spec.joints if j.name == "knee.L")
 
-    assert knee_damping("paper-v1-knee-lever-servo-speed") > knee_damping("paper-v1-servo-speed")
+    assert knee_damping("knee-lever-servo-speed") > knee_damping("servo-speed")
 
 
 def test_an_unknown_preset_is_refused_with_the_known_ones():
@@ -110,7 +111,7 @@ def test_ablations_tool_evolves_a_variant_in_a_run_folder_of_its_preset(tmp_path
                       str(tmp_path)]) == 0
     folder = tmp_path / "muscle-knee-lever-seed3"
     saved = json.loads((folder / "spec.json").read_text())
-    assert saved == spec_to_dict(variants.preset("paper-v1-knee-lever"))
+    assert saved == spec_to_dict(variant("knee-lever"))
     row, _ = finished_run(folder)
     assert (row.mode, row.seed, row.generations) == ("muscle", 3, 1)
     table = (tmp_path / "table-knee-lever.md").read_text()
