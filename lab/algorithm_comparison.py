@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from frog_addon.experiment.compare import COMPARE_FILE, Comparison, read_compare_file
-from frog_addon.experiment.plots import _pyplot, save_figure
+from frog_addon.experiment.plots import import_pyplot, save_figure
 from frog_addon.experiment.settings import CompareError, CompareSettings
 from frog_addon.model import files
 
@@ -88,7 +88,7 @@ def summary_line(algorithm: str, runs: list) -> str:
 
 def plot(curves: dict, path: Path) -> None:
     """curves: {algorithm: [(episodes (G,), best so far (G,)) per seed]}."""
-    pyplot = _pyplot()
+    pyplot = import_pyplot()
     figure, axis = pyplot.subplots(figsize=(7.5, 4.5))
     for algorithm, runs in curves.items():
         # the runs of one algorithm share their generations' sizes, so their

@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.cli.main import preset_spec
 from frog_addon.evolve.run import (
     CHECKPOINT_FILE,
     EvolutionRun,
@@ -38,6 +37,7 @@ from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, spec_to_json
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
+from frog_addon.sim.variants import preset as preset_by_name
 from lab.guards import REFERENCE_PHYSICS, REFERENCE_SUBSTEPS, with_substeps
 
 MODES = ("muscle", "skeleton")
@@ -92,7 +92,7 @@ CANDIDATES = (
 
 
 def default_spec(preset: str) -> FrogSpec:
-    return preset_spec(preset)
+    return preset_by_name(preset)
 
 
 @dataclass(frozen=True)

@@ -110,11 +110,11 @@ def csv_text(analysis) -> str:
 def plot(analysis, path: Path) -> None:
     """One panel per joint: moment arms (mm, left) and torque each way (N m,
     right) against the joint angle (degrees)."""
-    from ..experiment.plots import _pyplot, save_figure
+    from ..experiment.plots import import_pyplot, save_figure
     from ..experiment.settings import CompareError
 
     try:
-        pyplot = _pyplot()
+        pyplot = import_pyplot()
     except CompareError as error:
         raise UserError(str(error)) from None
     count = len(analysis.joints)

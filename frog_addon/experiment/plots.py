@@ -21,7 +21,9 @@ if TYPE_CHECKING:
 MODE_COLOURS = {"skeleton": "tab:blue", "muscle": "tab:red"}
 
 
-def _pyplot():
+def import_pyplot():
+    """matplotlib.pyplot on the headless Agg backend; a CompareError naming
+    the package to install where matplotlib is missing."""
     try:
         import matplotlib
     except ImportError:
@@ -38,7 +40,7 @@ def _pyplot():
 def plot_fitness_curves(histories: dict, path: Path) -> None:
     """Two panels: best-so-far and generation-mean fitness per generation; per
     mode the mean over seeds, the min-max range shaded."""
-    pyplot = _pyplot()
+    pyplot = import_pyplot()
     figure, axes = pyplot.subplots(1, 2, figsize=(11, 4.2), sharey=False)
     for mode in MODES:
         runs = [history for (m, _), history in sorted(histories.items()) if m == mode]
@@ -79,7 +81,7 @@ def plot_fitness_curves(histories: dict, path: Path) -> None:
 def plot_head_trajectories(trajectories: dict, rows: list[RunRow], path: Path) -> None:
     """Side view of the head (x forward, z up) like the paper's Fig. 3: one
     panel per mode, every seed thin, the mode's best run thick."""
-    pyplot = _pyplot()
+    pyplot = import_pyplot()
     modes = [mode for mode in MODES if any(row.mode == mode for row in rows)]
     figure, axes = pyplot.subplots(
         len(modes), 1, figsize=(11, 2.6 * len(modes) + 0.6), squeeze=False
