@@ -7,12 +7,17 @@
 #   make test         setup, lint, core tests (without bpy, and on Python 3.11),
 #                     Blender tests on both lines,
 #                     extension tests (build, validate, install from the zip),
-#                     the GPU backend's tests on warp's CPU device
+#                     the GPU backend's tests on warp's CPU device,
+#                     the Blender program's suites (test-blender-app)
 #   make setup-gpu    create/refresh .venv-gpu (Python 3.13, MuJoCo Warp) from
 #                     requirements/gpu.txt: the optional `--backend warp`
 #   make extension    build dist/frog_jump-<version>-<platform>.zip and validate them
 #   make blender-site pytest + mujoco-core for running tests/blender in a real
 #                     Blender binary (see README.md)
+#   make blender-app  a real Blender program (Debian 13's blender 4.3) in a Debian
+#                     root under ~/.cache/frog-jump (needs root and debootstrap)
+#   make test-blender-app  the installed extension tested in that program
+#                     (`blender -b`) and in a real window under Xvfb
 #   make clean        remove build outputs (dist/, wheels/, out/demo, caches)
 
 SHELL := bash
@@ -27,7 +32,7 @@ PYGPU := .venv-gpu/bin/python
 PYTEST := -m pytest -p no:cacheprovider
 
 .PHONY: help setup setup-gpu demo test lint test-core test-blender test-extension test-gpu \
-	extension blender-site clean
+	extension blender-site blender-app blender-app-site test-blender-app clean
 
 help:
 	@sed -n '1,/^$$/p' Makefile | sed 's/^# \{0,1\}//'
@@ -44,7 +49,7 @@ setup-gpu:
 	@if [ -z "$(SETUP_DONE)" ]; then bash tools/setup_venvs.sh gpu; fi
 
 test: setup setup-gpu
-	$(MAKE) SETUP_DONE=1 lint test-core test-blender test-extension test-gpu
+	$(MAKE) SETUP_DONE=1 lint test-core test-blender test-extension test-gpu test-blender-app
 	@echo "make test: all passed"
 
 lint: setup
@@ -79,6 +84,27 @@ blender-site: setup
 	$(PY53) -m pip install --quiet --no-deps --upgrade --target .blender-site/python3.13 \
 		-r requirements/blender-site.txt
 	@echo "installed into .blender-site/python3.11 and .blender-site/python3.13"
+
+# Debian 13's Blender 4.3 program in a Debian root built once with debootstrap
+# (about 3 minutes, 1.8 GB, in ~/.cache/frog-jump/blender-trixie; a no-op when
+# it is there). Needs root; fails saying so where root or debootstrap is missing.
+blender-app:
+	bash tools/blender_app.sh build
+
+# pytest for the program's own Python (3.13) without mujoco-core and cma: in
+# test-blender-app those must come from the extension's bundled wheels.
+blender-app-site: setup
+	mkdir -p .blender-site
+	grep -v -e '^mujoco-core' -e '^cma' requirements/blender-site.txt \
+		> .blender-site/app-requirements.txt
+	$(PY53) -m pip install --quiet --no-deps --upgrade --target .blender-site/app/python3.13 \
+		-r .blender-site/app-requirements.txt
+
+# The extension zip installed into a fresh user folder of the program, then
+# tests/blender_app/installed under `blender -b`, inside the Debian root.
+test-blender-app: blender-app extension blender-app-site
+	bash tools/blender_app.sh exec bash tools/blender_user.sh blender -b --factory-startup \
+		--python-exit-code 1 --python tests/blender_runner.py -- --tests tests/blender_app/installed
 
 clean:
 	rm -rf dist wheels out/demo .blender-site .pytest_cache .ruff_cache .hypothesis
