@@ -5,6 +5,7 @@
     python -m frog_addon spec --preset paper -o frog.json     # a model to edit
     python -m frog_addon validate frog.json
     python -m frog_addon moment-arms --preset paper --plot arms.png --csv arms.csv
+    python -m frog_addon import-mjcf hopper.xml -o hopper.json   # a MuJoCo model to edit
 
 Every failure the user can do something about (a mistake in a model or an
 option, a damaged run folder, a full disk, a missing permission) prints one
@@ -34,7 +35,7 @@ from ..model.spec import (
 from ..model.validation import ModelError, errors
 
 # Modules that add subcommands: each has add_subcommands(subparsers).
-COMMAND_MODULES: tuple[str, ...] = (".evolve", ".compare", ".analysis")
+COMMAND_MODULES: tuple[str, ...] = (".evolve", ".compare", ".analysis", ".mjcf_import")
 
 EXIT_USER_ERROR = 2
 # An error message longer than this is cut in the middle (a value quoted from a
