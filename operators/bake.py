@@ -35,7 +35,13 @@ class FROG_OT_bake(bpy.types.Operator):
     def execute(self, context):
         folder = blender_to_core.run_folder(context.scene, self.run_folder)
         if folder is None:
-            self.report({"ERROR"}, "No run to bake; evolve first or pick a run folder")
+            chosen = self.run_folder or context.scene.frog_jump.evolution.run_folder
+            if chosen:
+                self.report({"ERROR"}, f"The run folder {bpy.path.abspath(chosen)} is missing"
+                            " (deleted or moved); pick the run's folder in Run Folder, or"
+                            " evolve again")
+            else:
+                self.report({"ERROR"}, "No run to bake; evolve first or pick a run folder")
             return {"CANCELLED"}
         from ..frog_addon.evolve.run import best_trajectory
 
@@ -49,6 +55,11 @@ class FROG_OT_bake(bpy.types.Operator):
             return {"CANCELLED"}
         self.report({"INFO"}, f"Baked {summary['bodies']} bodies and {summary['muscles']}"
                     f" muscles over {summary['frames']} frames (fitness {trajectory.fitness:.2f})")
+        from ..frog_addon.sim.metrics import implausible_speed_message
+
+        too_fast = implausible_speed_message(trajectory, spec)
+        if too_fast is not None:
+            self.report({"WARNING"}, f"Baked, but {too_fast}")
         return {"FINISHED"}
 
 

@@ -42,7 +42,7 @@ class FROG_OT_evolve_start(bpy.types.Operator):
             self.report({"ERROR"}, "An evolution is running already; cancel it first")
             return {"CANCELLED"}
         try:
-            from ..frog_addon.evolve.run import EvolutionRun, RunFolderError
+            from ..frog_addon.evolve.run import RUN_FILE, EvolutionRun, RunFolderError
         except ImportError as error:
             self.report({"ERROR"}, mujoco_missing(error))
             return {"CANCELLED"}
@@ -64,6 +64,11 @@ class FROG_OT_evolve_start(bpy.types.Operator):
                     return {"CANCELLED"}
                 name = self.name or datetime.now().strftime("run-%Y%m%d-%H%M%S")
                 folder = sessions.runs_root(context) / name
+                if (folder / RUN_FILE).exists():
+                    self.report({"ERROR"}, f"A run named {name!r} exists already ({folder});"
+                                " give Evolve another Run Name (empty: the date and time), or"
+                                " make it the scene's Run Folder and press Resume")
+                    return {"CANCELLED"}
                 run_settings = blender_to_core.run_settings(context.scene)
                 run = EvolutionRun.create(folder, spec, run_settings, nthread=evolution.threads,
                                           backend=backend)
@@ -83,7 +88,8 @@ class FROG_OT_evolve_start(bpy.types.Operator):
             # no timers fire: pump the same session until the run is over
             status = sessions.pump_to_end(session)
             self.report({"INFO"}, f"Evolution {status.state}: {status.generation} generations,"
-                        f" best {status.best_fitness:.2f} m, run in {run.folder}")
+                        f" {sessions.best_text(status.best_fitness, status.generation)},"
+                        f" run in {run.folder}")
             return {"FINISHED"}
         sessions.start_timer()
         self.report({"INFO"}, f"Evolving in the background; run in {run.folder}")

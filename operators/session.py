@@ -19,6 +19,7 @@ extension's user folder for an unsaved file (``runs_root``).
 
 import atexit
 import concurrent.futures
+import math
 import os
 import time
 from pathlib import Path
@@ -45,6 +46,16 @@ def runs_root(context) -> Path:
         return Path(bpy.utils.user_resource("SCRIPTS", path=os.path.join("frog_jump", "runs")))
 
 
+def best_text(best_fitness, generation):
+    """The best fitness in words: metres, or why there is none (nothing
+    evaluated yet, or every simulation diverged: inf, never a score)."""
+    if math.isfinite(best_fitness):
+        return f"best {best_fitness:.2f} m (lower is better)"
+    if generation == 0:
+        return "no best yet"
+    return "no best: every simulation diverged"
+
+
 class EvolutionSession:
     """A run and what the UI does with it: drain its events, show progress,
     replay and bake previews. Everything but the run's own thread and the
@@ -65,6 +76,8 @@ class EvolutionSession:
         self.longest_stall_s = 0.0
         self.done = False
         self.log = []
+        # what the panel keeps showing about the previews (a too fast head)
+        self.warning = ""
 
     def start(self):
         self.run.start()
@@ -115,7 +128,8 @@ class EvolutionSession:
         progress.generation = event.generation
         progress.generations = event.generations
         progress.evaluations = event.evaluations
-        if event.best_fitness < float("inf"):
+        progress.has_best = math.isfinite(event.best_fitness)
+        if progress.has_best:
             progress.best_fitness = event.best_fitness
         if event.mean_fitness == event.mean_fitness:  # not NaN
             progress.mean_fitness = event.mean_fitness
@@ -124,9 +138,9 @@ class EvolutionSession:
         if event.eta_s == event.eta_s:
             progress.eta_s = event.eta_s
         progress.diverged += event.n_diverged
-        progress.message = event.message
-        line = (f"frog: generation {event.generation}/{event.generations}, best"
-                f" {event.best_fitness:.2f} m (lower is better), {event.kind}")
+        progress.message = event.message or self.warning
+        line = (f"frog: generation {event.generation}/{event.generations},"
+                f" {best_text(event.best_fitness, event.generation)}, {event.kind}")
         self.log.append(line)
         if bpy.app.background:
             print(line, flush=True)
@@ -144,14 +158,43 @@ class EvolutionSession:
 
         self.preview = self.previews.submit(replay_and_save)
 
+    def scene(self):
+        """The run's scene: by its name, or, renamed since the run began, the
+        scene whose run folder is this run's (the name is then followed);
+        None where no scene is either (the message says so)."""
+        scene = bpy.data.scenes.get(self.scene_name)
+        if scene is not None:
+            return scene
+        for candidate in bpy.data.scenes:
+            if self.is_its_scene(candidate):
+                self.scene_name = candidate.name
+                return candidate
+        return None
+
+    def is_its_scene(self, scene):
+        chosen = scene.frog_jump.evolution.run_folder
+        return bool(chosen) and os.path.realpath(bpy.path.abspath(chosen)) == os.path.realpath(
+            self.run.folder)
+
     def start_baking(self):
         future, self.preview = self.preview, None
-        scene = bpy.data.scenes.get(self.scene_name)
+        progress = bpy.context.window_manager.frog_progress
         try:
             trajectory = future.result()
         except OSError as error:
-            bpy.context.window_manager.frog_progress.message = f"preview not saved: {error}"
+            progress.message = f"preview not saved: {error}"
             return
+        scene = self.scene()
+        if scene is None:
+            progress.message = (f"preview not baked: no scene holds this run any more (the"
+                                f" scene {self.scene_name!r} was deleted, or its Run Folder"
+                                f" changed); set a scene's Run Folder to {self.run.folder}")
+            return
+        from ..frog_addon.sim.metrics import implausible_speed_message
+
+        too_fast = implausible_speed_message(trajectory, self.run.spec)
+        if too_fast is not None:
+            self.warning = progress.message = f"preview: {too_fast}"
         if scene is not None:
             with bpy.context.temp_override(scene=scene):
                 self.baking = (scene, core_to_blender.bake_steps(
@@ -221,6 +264,8 @@ def begin(context, run, preview_every, fps_mode):
     then shows the run as failed, with the message."""
     progress = context.window_manager.frog_progress
     progress.state, progress.diverged, progress.message = "running", 0, ""
+    progress.best_fitness = run.best_fitness if math.isfinite(run.best_fitness) else 0.0
+    progress.has_best = math.isfinite(run.best_fitness)
     progress.longest_stall_ms, progress.resumable = 0.0, False
     progress.generation = run.optimizer.generation
     progress.generations = run.settings.generations

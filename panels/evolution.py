@@ -15,6 +15,16 @@ def warp_installed() -> bool:
     return all(importlib.util.find_spec(name) is not None for name in ("warp", "mujoco_warp"))
 
 
+def progress_line(progress):
+    """The panel's first line: the state and the best, or why there is no best."""
+    if progress.has_best:
+        return (f"{progress.state}: best {progress.best_fitness:.2f} m,"
+                f" mean {progress.mean_fitness:.2f} m (lower is better)")
+    if progress.generation == 0:
+        return f"{progress.state}: no generation evaluated yet"
+    return f"{progress.state}: no best, every simulation diverged (the model is unstable)"
+
+
 class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
     bl_label = "Evolution"
 
@@ -46,8 +56,7 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
                 row.operator("frog.evolve_start", text="Resume", icon="FORWARD").resume = True
         if progress.state:
             box = layout.box()
-            box.label(text=f"{progress.state}: best {progress.best_fitness:.2f} m,"
-                      f" mean {progress.mean_fitness:.2f} m (lower is better)")
+            box.label(text=progress_line(progress))
             box.label(text=f"{progress.evaluations} evaluations, "
                       f"{progress.evaluations_per_s:.1f}/s, ETA {progress.eta_s:.0f} s")
             box.label(text=f"longest UI stall {progress.longest_stall_ms:.0f} ms,"

@@ -88,6 +88,11 @@ class FrogProgress(bpy.types.PropertyGroup):
     evaluations: IntProperty(name="Evaluations", default=0)
     best_fitness: FloatProperty(name="Best Fitness", default=0.0,
                                 description="Summed head-to-light distance (m); lower is better")
+    has_best: BoolProperty(
+        name="Has Best", default=False,
+        description="Whether best_fitness holds a score: off before the first generation and"
+        " while every simulation has diverged",
+    )
     mean_fitness: FloatProperty(name="Mean Fitness", default=0.0)
     evaluations_per_s: FloatProperty(name="Evaluations/s", default=0.0)
     eta_s: FloatProperty(name="ETA", default=0.0, subtype="TIME_ABSOLUTE", unit="TIME_ABSOLUTE")

@@ -372,11 +372,13 @@ def _evolve(arguments) -> int:
             os._exit(1)
         return 1
     diverged = sum(entry["n_diverged"] for entry in run.history)
+    best = (f"best fitness {final.best_fitness:.3f} (summed head-to-light distance, m; lower is "
+            "better)" if math.isfinite(final.best_fitness)
+            else "no best fitness (every simulation diverged)")
     print(
         f"{final.kind}: {final.generation}/{final.generations} generations, "
         f"{final.evaluations} evaluations in {time.perf_counter() - started:.1f} s this session; "
-        f"best fitness {final.best_fitness:.3f} (summed head-to-light distance, m; lower is "
-        f"better); {diverged} diverged simulations"
+        f"{best}; {diverged} diverged simulations"
     )
     unstable = run.unstable_message()
     if unstable is not None:
@@ -395,6 +397,11 @@ def _write_replay(run: EvolutionRun) -> None:
         f"{trajectory.fitness:.3f}; head moved {head[-1, 0] - head[0, 0]:+.3f} m forward (x), "
         f"highest {head[:, 2].max():.3f} m"
     )
+    from ..sim.metrics import implausible_speed_message
+
+    too_fast = implausible_speed_message(trajectory, run.spec)
+    if too_fast is not None:
+        print(f"warning: {too_fast}", file=sys.stderr)
     if not getattr(run.evaluator, "replays_exactly_on_cpu", True):
         print(
             f"note: the replay is MuJoCo's on the CPU (float64); {run.evaluator.description} "

@@ -75,10 +75,11 @@ RANGES = {
 
 
 SEVERITIES = ("error", "warning")
-# A hinge farther than this many of a body's lengths (twice its largest
-# semi-axis) from the centres of both its bodies was probably placed by
-# mistake (the 3D cursor left at the origin): a warning.
-FAR_HINGE_BODY_LENGTHS = 1.0
+# A hinge outside both its bodies, farther from each one's surface than this
+# many of its thicknesses (twice its smallest semi-axis), was probably placed
+# by mistake (the 3D cursor left elsewhere): a warning. Every shipped hinge
+# lies in or on one of its bodies.
+FAR_HINGE_THICKNESSES = 0.5
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,37 @@ def validate(spec: FrogSpec) -> list[Problem]:
     if spec.symmetric:
         _check_symmetry(spec, report)
     _check_hinge_placement(spec, problems)
+    _check_senses(spec, problems)
+    _check_strength(spec, problems)
     return problems
+
+
+# A muscle's largest force (U, or its maximum pull) against the creature's
+# weight: animal muscles reach roughly tens of body weights at most (the
+# paper frog's strongest: 8.4), so beyond 100 a warning; beyond 1000 an error:
+# one muscle of the paper frog that strong made every probe simulation
+# diverge (docs/model.md, "Plausible strength").
+MAX_MUSCLE_BODY_WEIGHTS = 100.0
+UNSTABLE_MUSCLE_BODY_WEIGHTS = 1000.0
+# The creature's weight, the scale of its muscles' strength, is its mass on
+# Earth whatever gravity the model simulates (muscle strength grows with mass).
+STANDARD_GRAVITY_M_S2 = 9.80665
+
+
+def _body_mass_kg(body) -> float:
+    """The body's mass (kg), given or density x volume; NaN where not a number."""
+    if body.mass_kg is not None:
+        return float(body.mass_kg)
+    return float(body.density_kg_m3) * 4.0 / 3.0 * math.pi * math.prod(body.semi_axes_m)
+
+
+def creature_weight_n(spec: FrogSpec) -> float:
+    """The creature's weight on Earth (N): its bodies' masses times standard
+    gravity; NaN or 0 where a mass is no positive number (reported elsewhere)."""
+    try:
+        return math.fsum(_body_mass_kg(b) for b in spec.bodies) * STANDARD_GRAVITY_M_S2
+    except (TypeError, OverflowError):
+        return math.nan
 
 
 def _finite(values) -> bool:
@@ -568,25 +599,63 @@ def _check_symmetry(spec, report):
                 )
 
 
+def _rotated_into(body, vector):
+    """`vector` (world) in the body's frame: rotated by its quaternion's inverse."""
+    w, x, y, z = (float(c) / _norm(body.quaternion) for c in body.quaternion)
+    x, y, z = -x, -y, -z
+    vx, vy, vz = (float(c) for c in vector)
+    tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
+            vz + w * tz + x * ty - y * tx)
+
+
+def surface_gap_m(point, body) -> float:
+    """How far `point` (world, m) lies outside the body's ellipsoid: 0 inside
+    or on it, else the distance to its nearest surface point. The nearest
+    point of x^2/a^2 + ... = 1 to p is a^2 p / (a^2 + t) for the t > 0 that
+    puts it on the surface (a monotone equation, solved by bisection)."""
+    p = _rotated_into(body, [a - b for a, b in zip(point, body.position_m, strict=True)])
+    axes = [float(a) for a in body.semi_axes_m]
+    if sum((c / a) ** 2 for c, a in zip(p, axes, strict=True)) <= 1.0:
+        return 0.0
+    low, high = 0.0, max(axes) * _norm(p)
+    for _ in range(200):
+        t = 0.5 * (low + high)
+        if sum((a * c / (a * a + t)) ** 2 for c, a in zip(p, axes, strict=True)) > 1.0:
+            low = t
+        else:
+            high = t
+    nearest = [a * a * c / (a * a + high) for c, a in zip(p, axes, strict=True)]
+    return _norm([c - q for c, q in zip(p, nearest, strict=True)])
+
+
+def _measurable(body) -> bool:
+    """A body whose numbers are plausible (the others are reported already)."""
+    return (_finite(body.position_m) and _finite(body.semi_axes_m) and _finite(body.quaternion)
+            and all(RANGES["semi_axis_m"][0] <= a <= RANGES["semi_axis_m"][1]
+                    for a in body.semi_axes_m)
+            and not any(_outside(c, "coordinate_m") for c in body.position_m)
+            and _norm(body.quaternion) >= 1e-9)
+
+
 def _check_hinge_placement(spec, problems):
-    """A warning for a hinge far from both of its bodies."""
+    """A warning for a hinge outside both of its bodies, farther from each
+    one's surface than half that body's thickness (its smallest semi-axis)."""
     bodies = {b.name: b for b in spec.bodies}
     for joint in spec.joints:
         pair = [bodies.get(joint.parent), bodies.get(joint.child)]
-        if None in pair or not _finite(joint.anchor_m):
+        if (None in pair or not all(_measurable(b) for b in pair) or not _finite(joint.anchor_m)
+                or any(_outside(c, "coordinate_m") for c in joint.anchor_m)):
             continue
         gaps = []
         for body in pair:
-            if not (_finite(body.position_m) and _finite(body.semi_axes_m)):
-                break
-            length = 2.0 * max(abs(a) for a in body.semi_axes_m)
-            # plain floats: an absurd coordinate (reported above) must not overflow numpy
-            distance = _norm([a - p for a, p in zip(joint.anchor_m, body.position_m, strict=True)])
-            if not distance > FAR_HINGE_BODY_LENGTHS * length:
+            gap = surface_gap_m(joint.anchor_m, body)
+            thickness = 2.0 * min(body.semi_axes_m)
+            if not gap > FAR_HINGE_THICKNESSES * thickness:
                 break
             gaps.append(
-                f"{distance * 1000:.4g} mm from {shortened(repr(body.name), 40)}"
-                f" ({length * 1000:.4g} mm long)"
+                f"{gap * 1000:.4g} mm outside {shortened(repr(body.name), 40)}"
+                f" ({thickness * 1000:.4g} mm thick)"
             )
         else:
             problems.append(
@@ -594,8 +663,65 @@ def _check_hinge_placement(spec, problems):
                     "joint",
                     joint.name,
                     f"its hinge is {' and '.join(gaps)}: farther from both its bodies than"
-                    " their lengths (the 3D cursor left elsewhere?); move it to where"
+                    " half their thickness (the 3D cursor left elsewhere?); move it to where"
                     f" {joint.parent!r} and {joint.child!r} meet",
                     severity="warning",
                 )
             )
+
+
+def _check_senses(spec, problems):
+    """Warnings for eyes and a light the sensor cannot use as meant: eyes on a
+    body other than the head, or on two bodies (the two eyes then turn apart,
+    and the light's angles in them stop describing where it is), and a light
+    inside a body (the frog starts at its target)."""
+
+    def warn(kind, element, message):
+        problems.append(Problem(kind, element, message, severity="warning"))
+
+    bodies = {b.name: b for b in spec.bodies}
+    eye_bodies = sorted({e.body for e in spec.eyes if e.body in bodies})
+    if len(eye_bodies) > 1:
+        warn("model", "", f"the eyes are on {len(eye_bodies)} bodies ({listed(eye_bodies)});"
+             f" put both on the head ({spec.head_body!r})")
+    for eye in spec.eyes:
+        if eye.body in bodies and spec.head_body in bodies and eye.body != spec.head_body:
+            warn("eye", eye.name, f"it is on {eye.body!r}, not on the head"
+                 f" ({spec.head_body!r}); fix it in the head (set its Body to the head)")
+    if spec.light is None or not _finite(spec.light.position_m) or any(
+            _outside(c, "coordinate_m") for c in spec.light.position_m):
+        return
+    for body in spec.bodies:
+        if _measurable(body) and surface_gap_m(spec.light.position_m, body) == 0.0:
+            warn("light", "", f"it is inside body {body.name!r}: the frog starts at its target;"
+                 " move it ahead of the frog (Add Light puts it the light distance ahead)")
+
+
+def _check_strength(spec, problems):
+    """Forces against the creature's weight (m g, `creature_weight_n`): a
+    warning for a muscle stronger than any animal's (MAX_MUSCLE_BODY_WEIGHTS),
+    an error where the simulation cannot stay stable (UNSTABLE_MUSCLE_BODY_WEIGHTS,
+    measured: docs/model.md, "Plausible strength")."""
+    weight = creature_weight_n(spec)
+    if not (math.isfinite(weight) and weight > 0):
+        return
+    for muscle in spec.muscles:
+        for value, label in ((muscle.max_force_n, "U (maximum force)"),
+                             (muscle.max_pull_n, "its maximum pull")):
+            if value is None or not (_finite([value]) and value > 0):
+                continue
+            ratio = value / weight
+            if ratio > UNSTABLE_MUSCLE_BODY_WEIGHTS:
+                problems.append(Problem(
+                    "muscle", muscle.name,
+                    f"{label} {_number(value)} N is {ratio:.3g} times the creature's weight"
+                    f" ({weight:.3g} N), outside the range the simulation stays stable in"
+                    f" (at most {UNSTABLE_MUSCLE_BODY_WEIGHTS:g} times); make it at most"
+                    f" {MAX_MUSCLE_BODY_WEIGHTS * weight:.3g} N"))
+            elif ratio > MAX_MUSCLE_BODY_WEIGHTS:
+                problems.append(Problem(
+                    "muscle", muscle.name,
+                    f"{label} {_number(value)} N is {ratio:.3g} times the creature's weight"
+                    f" ({weight:.3g} N), outside what any animal's muscle reaches"
+                    f" (at most {MAX_MUSCLE_BODY_WEIGHTS:g} times); make it at most"
+                    f" {MAX_MUSCLE_BODY_WEIGHTS * weight:.3g} N", severity="warning"))

@@ -166,3 +166,53 @@ def _floor_contact(trajectory) -> np.ndarray:
             f"({len(trajectory.head_position_m)},)"
         )
     return contact
+
+
+def head_top_speed_m_s(trajectory) -> float:
+    """The head's fastest speed between two control frames (m/s); inf where a
+    position is not finite."""
+    head = np.asarray(trajectory.head_position_m, dtype=float)
+    times = np.asarray(trajectory.time_s, dtype=float)
+    if len(head) < 2:
+        return 0.0
+    if not np.all(np.isfinite(head)):
+        return math.inf
+    steps = np.sqrt(np.sum(np.diff(head, axis=0) ** 2, axis=1))
+    return float(np.max(steps / np.maximum(np.diff(times), 1e-12)))
+
+
+def muscle_speed_bound_m_s(spec) -> float:
+    """The fastest the creature's muscles could throw it: every muscle's
+    largest pull (max_pull, else 2 U) over its whole natural length (or its
+    path's length) turned into kinetic energy of the whole creature at once,
+    plus its fall from the start height of its highest body. One full stroke
+    of every muscle together: a real push-off gives far less (the shipped
+    example runs' heads: at most 2.34 of the paper frog's 15.3 m/s)."""
+    from ..model.presets import path_length_m
+    from ..model.validation import STANDARD_GRAVITY_M_S2, creature_weight_n
+    from .mjcf import DEFAULT_MAX_PULL_PER_U
+
+    mass = creature_weight_n(spec) / STANDARD_GRAVITY_M_S2
+    work = 0.0
+    for muscle in spec.muscles:
+        pull = muscle.max_pull_n or DEFAULT_MAX_PULL_PER_U * muscle.max_force_n
+        length = muscle.natural_length_m or path_length_m(muscle.path)
+        work += pull * length
+    height = max((b.position_m[2] + max(b.semi_axes_m) for b in spec.bodies), default=0.0)
+    fall = 2.0 * max(spec.environment.gravity_m_s2, 0.0) * max(height, 0.0)
+    return math.sqrt(2.0 * work / mass + fall)
+
+
+def implausible_speed_message(trajectory, spec) -> str | None:
+    """What to say when the replayed head moved faster than the creature's
+    muscles could ever throw it (`muscle_speed_bound_m_s`: a numerical
+    instability, not a jump), else None."""
+    fastest = head_top_speed_m_s(trajectory)
+    bound = muscle_speed_bound_m_s(spec)
+    if fastest <= bound:
+        return None
+    return (
+        f"the head moved at {fastest:.3g} m/s, faster than all the muscles' work at once could"
+        f" throw this creature ({bound:.3g} m/s): the simulation is numerically unstable, not"
+        " a jump; lower the muscle forces U (or raise the physics substeps) and evolve again"
+    )

@@ -1,0 +1,72 @@
+"""What the panel and the operators say about a run: no "best 0.00 m" for a run
+whose every simulation diverged, previews that follow a renamed scene, and
+refusals in Blender's words (bpy module or Blender binary)."""
+
+import bpy
+
+from tools.checkout import load_addon
+
+
+def tiny_frog(tmp_path, generations=2, preview_every=0):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.frog.create_paper_frog()
+    scene = bpy.context.scene
+    scene.frog_jump.environment.episode_steps = 20
+    evolution = scene.frog_jump.evolution
+    evolution.generations = generations
+    evolution.subpop_size = 4
+    evolution.trials_per_neuron = 1
+    evolution.hidden_units = 2
+    evolution.threads = 1
+    evolution.preview_every = preview_every
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
+    return scene
+
+
+def refusal(call):
+    try:
+        call()
+    except RuntimeError as error:
+        return str(error)
+    raise AssertionError("not refused")
+
+
+def test_a_run_whose_every_simulation_diverged_shows_no_best(addon, tmp_path):
+    scene = tiny_frog(tmp_path)
+    validation = load_addon().frog_addon.model.validation
+    spec, _ = load_addon().adapters.blender_to_core.read_spec(scene)
+    weight = validation.creature_weight_n(spec)
+    # 50 body weights each: no validation error, yet every probe episode diverged
+    for obj in scene.objects:
+        if obj.frog.role == "MUSCLE":
+            obj.frog.max_force = 50 * weight
+    assert bpy.ops.frog.evolve_start(name="strong") == {"FINISHED"}
+    progress = bpy.context.window_manager.frog_progress
+    assert progress.state == "finished" and not progress.has_best
+    line = addon.panels.evolution.progress_line(progress)
+    assert "no best, every simulation diverged" in line and "0.00" not in line
+    assert "the model is unstable" in progress.message
+    log = addon.operators.session.best_text(float("inf"), 0)
+    assert log == "no best yet"
+
+
+def test_previews_follow_a_renamed_scene(addon, tmp_path):
+    scene = tiny_frog(tmp_path, generations=2, preview_every=1)
+    sessions = addon.operators.session
+    assert bpy.ops.frog.evolve_start(name="renamed", wait=False) == {"FINISHED"}
+    scene.name = "Frog renamed"
+    sessions.pump_to_end(sessions.SESSIONS.active)
+    torso = scene.objects["torso"]
+    assert torso.animation_data is not None and torso.animation_data.action is not None
+    assert "preview not baked" not in bpy.context.window_manager.frog_progress.message
+
+
+def test_refusals_say_what_to_do_in_blender(addon, tmp_path):
+    scene = tiny_frog(tmp_path, generations=1)
+    assert bpy.ops.frog.evolve_start(name="once") == {"FINISHED"}
+    message = refusal(lambda: bpy.ops.frog.evolve_start(name="once"))
+    assert "exists already" in message and "Run Name" in message and "--resume" not in message
+    folder = tmp_path / "frog_frog_runs" / "gone"
+    scene.frog_jump.evolution.run_folder = str(folder)
+    message = refusal(lambda: bpy.ops.frog.bake())
+    assert f"{folder} is missing" in message and "evolve first" not in message
