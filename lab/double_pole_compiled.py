@@ -33,17 +33,17 @@ from lab import double_pole as dp
 
 # numba freezes global arrays into the compiled code (tuples indexed in a
 # loop cost it several times more).
-_EXPM1 = np.array(pm._EXPM1_TERMS)
-_SIN_FIRST, _SIN_REST = pm._SIN[0], np.array(pm._SIN[1:])
-_COS = np.array(pm._COS)
+_EXPM1 = np.array(pm.EXPM1_TERMS)
+_SIN_FIRST, _SIN_REST = pm.SIN[0], np.array(pm.SIN[1:])
+_COS = np.array(pm.COS)
 # 2**e for e = 0 .. 600, exact: m * 2**a * 2**b is ldexp(m, a + b) to the bit
 # (products by powers of two are exact until they overflow, to inf, as
 # ldexp's), without numba's math.ldexp, which costs as much as the rest of
 # the sigmoid.
 _POWERS_OF_TWO = 2.0 ** np.arange(601)
-_PIO2_PARTS = tuple((float(a), float(b)) for a, b in pm._PIO2_PARTS)
-_INV_LN2, _LN2_HI, _LN2_LO = pm._INV_LN2, pm._LN2_HI, pm._LN2_LO
-_INV_PIO2, _SIGMOID_SATURATION = pm._INV_PIO2, pm._SIGMOID_SATURATION
+_PIO2_PARTS = tuple((float(a), float(b)) for a, b in pm.PIO2_PARTS)
+_INV_LN2, _LN2_HI, _LN2_LO = pm.INV_LN2, pm.LN2_HI, pm.LN2_LO
+_INV_PIO2, _SIGMOID_SATURATION = pm.INV_PIO2, pm.SIGMOID_SATURATION
 
 _ML = tuple(float(v) for v in dp._POLE_ML[:, 0])
 _M075 = tuple(float(v) for v in dp._POLE_075_MASS[:, 0])

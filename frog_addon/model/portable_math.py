@@ -26,16 +26,20 @@ from __future__ import annotations
 
 import numpy as np
 
+# The coefficients a compiled copy of these kernels needs (the same bits) are
+# public: EXPM1_TERMS, INV_LN2, LN2_HI, LN2_LO, SIGMOID_SATURATION, SIN, COS,
+# INV_PIO2, PIO2_PARTS.
+
 # expm1 on [-ln2/2, ln2/2]: Taylor terms 1/n!, n = 2 .. 14 (the remainder is
 # below 1e-17 relative there).
-_EXPM1_TERMS = tuple(1.0 / np.prod(np.arange(1.0, n + 1)) for n in range(2, 15))
-_INV_LN2 = 1.44269504088896338700e00
-_LN2_HI = 6.93147180369123816490e-01  # ln 2's first 32 bits: k * _LN2_HI is exact
-_LN2_LO = 1.90821492927058770002e-10
+EXPM1_TERMS = tuple(1.0 / np.prod(np.arange(1.0, n + 1)) for n in range(2, 15))
+INV_LN2 = 1.44269504088896338700e00
+LN2_HI = 6.93147180369123816490e-01  # ln 2's first 32 bits: k * LN2_HI is exact
+LN2_LO = 1.90821492927058770002e-10
 # tanh(x) rounds to +-1 beyond |x| = 19.06, sigmoid(x) to 0 or 1 beyond 745;
 # clamping there keeps the exponents small.
 _TANH_SATURATION = 22.0
-_SIGMOID_SATURATION = 800.0
+SIGMOID_SATURATION = 800.0
 
 # fdlibm s_atan.c: atan(x) = x - x^3 (odd polynomial) on |x| <= 7/16, after
 # reducing through atan(0.5) or atan(1) (hi + lo parts).
@@ -60,7 +64,7 @@ _PIO2_HI, _PIO2_LO = 1.57079632679489655800e00, 6.12323399573676603587e-17
 _PI_HI, _PI_LO = 3.14159265358979311600e00, 1.22464679914735317720e-16
 
 # fdlibm k_sin.c / k_cos.c: minimax polynomials on [-pi/4, pi/4].
-_SIN = (
+SIN = (
     -1.66666666666666324348e-01,
     8.33333333332248946124e-03,
     -1.98412698298579493134e-04,
@@ -68,7 +72,7 @@ _SIN = (
     -2.50507602534068634195e-08,
     1.58969099521155010221e-10,
 )
-_COS = (
+COS = (
     4.16666666666666019037e-02,
     -1.38888888888741095749e-03,
     2.48015872894767294178e-05,
@@ -78,8 +82,8 @@ _COS = (
 )
 # fdlibm e_rem_pio2.c: pi/2 in three 33-bit parts and a tail; n * part is
 # exact for |n| < 2**20.
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_PARTS = (
+INV_PIO2 = 6.36619772367581382433e-01
+PIO2_PARTS = (
     (1.57079632673412561417e00, 6.07710050650619224932e-11),
     (6.07710050630396597660e-11, 2.02226624879595063154e-21),
     (2.02226624871116645580e-21, 8.47842766036889956997e-32),
@@ -98,9 +102,9 @@ def _horner(x: np.ndarray, coefficients: tuple[float, ...]) -> np.ndarray:
 
 def _exp_parts(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(k, p) with exp(y) = 2**k (1 + p), p = expm1(r), |r| <= ln2 / 2, for finite y."""
-    k = np.rint(y * _INV_LN2)
-    r = (y - k * _LN2_HI) - k * _LN2_LO
-    return k, r + (r * r) * _horner(r, _EXPM1_TERMS)
+    k = np.rint(y * INV_LN2)
+    r = (y - k * LN2_HI) - k * LN2_LO
+    return k, r + (r * r) * _horner(r, EXPM1_TERMS)
 
 
 def _int_exponent(k: np.ndarray) -> np.ndarray:
@@ -124,7 +128,7 @@ def sigmoid(x) -> np.ndarray:
     overflow, and small values keep their relative accuracy).
     """
     x = np.asarray(x, dtype=np.float64)
-    k, p = _exp_parts(np.minimum(np.abs(x), _SIGMOID_SATURATION))
+    k, p = _exp_parts(np.minimum(np.abs(x), SIGMOID_SATURATION))
     with np.errstate(over="ignore"):  # E = inf gives the right limit, 0
         lower = 1.0 / (1.0 + np.ldexp(1.0 + p, _int_exponent(k)))
     return np.where(x < 0.0, lower, 1.0 - lower)
@@ -161,10 +165,10 @@ def atan2(y, x) -> np.ndarray:
 
 def _reduce(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """x = n pi/2 + (hi + lo), |hi + lo| <= pi/4; returns (n mod 4 as int64, hi, lo)."""
-    n = np.rint(x * _INV_PIO2)
+    n = np.rint(x * INV_PIO2)
     reduced = x
     tail = np.zeros_like(x)
-    for part, part_tail in _PIO2_PARTS:
+    for part, part_tail in PIO2_PARTS:
         before = reduced
         product = n * part
         reduced = before - product
@@ -178,14 +182,14 @@ def _kernel_sin(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """sin(x + y) for |x + y| <= pi/4, y the tail of x (fdlibm __kernel_sin)."""
     z = x * x
     v = z * x
-    r = _horner(z, _SIN[1:])
-    return x - ((z * (0.5 * y - v * r) - y) - v * _SIN[0])
+    r = _horner(z, SIN[1:])
+    return x - ((z * (0.5 * y - v * r) - y) - v * SIN[0])
 
 
 def _kernel_cos(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """cos(x + y) for |x + y| <= pi/4, y the tail of x (fdlibm __kernel_cos)."""
     z = x * x
-    r = z * _horner(z, _COS)
+    r = z * _horner(z, COS)
     hz = 0.5 * z
     w = 1.0 - hz
     return w + (((1.0 - w) - hz) + (z * r - x * y))
@@ -209,7 +213,7 @@ def sin_cos_small(x) -> tuple[np.ndarray, np.ndarray]:
     zero tail, so the kernels alone give sin_cos's values); otherwise sin_cos.
     For arrays of small angles (the double pole's, lab/double_pole.py)."""
     x = np.asarray(x, dtype=np.float64)
-    if x.size == 0 or not np.rint(np.abs(x).max() * _INV_PIO2) == 0.0:
+    if x.size == 0 or not np.rint(np.abs(x).max() * INV_PIO2) == 0.0:
         return sin_cos(x)
     # The reduction subtracts a signed 0 * pi/2 from x: -0.0 becomes +0.0
     # there, every other x stays, as it does here.
