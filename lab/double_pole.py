@@ -63,19 +63,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from frog_addon.model import portable_math
+from lab.double_pole_physics import (
+    ANGLE_LIMIT,
+    CART_MASS,
+    FORCE_MAGNITUDE,
+    GRAVITY,
+    POLE_FRICTION,
+    RK4_STEPS_PER_ACTION,
+    TAU,
+    TRACK_LIMIT,
+)
+from lab.double_pole_physics import POLE_075_MASS as _POLE_075_MASS
+from lab.double_pole_physics import POLE_HALF_LENGTH as _POLE_HALF_LENGTH
+from lab.double_pole_physics import POLE_MASS as _POLE_MASS
+from lab.double_pole_physics import POLE_ML as _POLE_ML
 
-GRAVITY = -9.8
-CART_MASS = 1.0
-POLE1_MASS = 0.1
-POLE2_MASS = 0.01
-POLE1_HALF_LENGTH = 0.5
-POLE2_HALF_LENGTH = 0.05
-POLE_FRICTION = 0.000002
-FORCE_MAGNITUDE = 10.0
-TAU = 0.01
-RK4_STEPS_PER_ACTION = 2
-TRACK_LIMIT = 2.4
-ANGLE_LIMIT = 0.628329
 INITIAL_THETA1 = 0.07
 SOLVED_STEPS = 100_000
 DAMPING_STEPS = 1000
@@ -127,13 +129,6 @@ def force_from_action(action: np.ndarray, task: Task = NEAT) -> np.ndarray:
         small = np.abs(force) < task.min_force
         force = np.where(small, np.where(force >= 0, task.min_force, -task.min_force), force)
     return force
-
-
-# The two poles' constants as columns, so that one numpy call serves both.
-_POLE_MASS = np.array([[POLE1_MASS], [POLE2_MASS]])
-_POLE_HALF_LENGTH = np.array([[POLE1_HALF_LENGTH], [POLE2_HALF_LENGTH]])
-_POLE_ML = _POLE_HALF_LENGTH * _POLE_MASS
-_POLE_075_MASS = 0.75 * _POLE_MASS
 
 
 def derivatives(state: np.ndarray, force: np.ndarray, cart_friction: float = 0.0) -> np.ndarray:

@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from frog_addon.model import portable_math as pm
-from lab import double_pole as dp
+from lab import double_pole_physics as physics
 
 # numba freezes global arrays into the compiled code (tuples indexed in a
 # loop cost it several times more).
@@ -45,15 +45,15 @@ _PIO2_PARTS = tuple((float(a), float(b)) for a, b in pm.PIO2_PARTS)
 _INV_LN2, _LN2_HI, _LN2_LO = pm.INV_LN2, pm.LN2_HI, pm.LN2_LO
 _INV_PIO2, _SIGMOID_SATURATION = pm.INV_PIO2, pm.SIGMOID_SATURATION
 
-_ML = tuple(float(v) for v in dp._POLE_ML[:, 0])
-_M075 = tuple(float(v) for v in dp._POLE_075_MASS[:, 0])
-_MASS = (dp.POLE1_MASS, dp.POLE2_MASS)
-_HALF_LENGTH = (dp.POLE1_HALF_LENGTH, dp.POLE2_HALF_LENGTH)
-_HALF_TAU, _TAU, _SIXTH_TAU = 0.5 * dp.TAU, dp.TAU, dp.TAU / 6.0
-_FORCE_SPAN = 2 * dp.FORCE_MAGNITUDE
-_GRAVITY, _POLE_FRICTION, _CART_MASS = dp.GRAVITY, dp.POLE_FRICTION, dp.CART_MASS
-_TRACK_LIMIT, _ANGLE_LIMIT = dp.TRACK_LIMIT, dp.ANGLE_LIMIT
-_RK4_STEPS_PER_ACTION = dp.RK4_STEPS_PER_ACTION
+_ML = tuple(float(v) for v in physics.POLE_ML[:, 0])
+_M075 = tuple(float(v) for v in physics.POLE_075_MASS[:, 0])
+_MASS = (physics.POLE1_MASS, physics.POLE2_MASS)
+_HALF_LENGTH = (physics.POLE1_HALF_LENGTH, physics.POLE2_HALF_LENGTH)
+_HALF_TAU, _TAU, _SIXTH_TAU = 0.5 * physics.TAU, physics.TAU, physics.TAU / 6.0
+_FORCE_SPAN = 2 * physics.FORCE_MAGNITUDE
+_GRAVITY, _POLE_FRICTION, _CART_MASS = physics.GRAVITY, physics.POLE_FRICTION, physics.CART_MASS
+_TRACK_LIMIT, _ANGLE_LIMIT = physics.TRACK_LIMIT, physics.ANGLE_LIMIT
+_RK4_STEPS_PER_ACTION = physics.RK4_STEPS_PER_ACTION
 
 
 @njit(cache=True)
