@@ -10,7 +10,7 @@ counted as the step's) and their ratio, medians of alternating repeats in
 one process. The episodes are a balancing
 network's (tests/fixtures/double_pole_balancer.json) from the 625
 generalisation starts, cycled to the width, so that they stay alive; the two
-steps give the same bits (tests/core/test_double_pole_compiled.py), which the
+steps give the same bits (tests/lab/test_double_pole_compiled.py), which the
 bench checks again on its own episodes.
 """
 

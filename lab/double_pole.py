@@ -2,7 +2,7 @@
 evolution algorithms (lab/bench_double_pole.py).
 
 A benchmark task, not part of the add-on (so not in the extension zip): used by
-lab/bench_double_pole.py and tests/core/test_double_pole.py.
+lab/bench_double_pole.py and tests/lab/test_double_pole.py.
 
 Two poles of different lengths hinged side by side on a cart, the network sees
 only the cart position and the two pole angles (not the velocities), so it must

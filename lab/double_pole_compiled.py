@@ -11,7 +11,7 @@ The same bits: every value is computed by the same IEEE operations (+ - * /,
 comparisons, abs, rint, ldexp), in the same order, as the numpy step and
 portable_math compute them, element by element; numba leaves floating point
 unfused and unreordered unless fastmath is asked for, which it is not here.
-tests/core/test_double_pole.py checks the two steps against each other, bit
+tests/lab/test_double_pole.py checks the two steps against each other, bit
 for bit, on random networks and starts of both tasks and both networks.
 
 Differences that change no result: slots whose episode ended are not stepped

@@ -6,7 +6,7 @@ For each function: the largest error in units of the last place of the
 correctly rounded result, where it occurs, and the share of results that are
 correctly rounded; numpy's own function beside it for scale. Needs an x86-64
 long double (64-bit mantissa, whose libm reference is ~2**-11 ulp accurate).
-tests/core/test_portable_math.py checks the bounds in BOUNDS_ULP on coarser grids.
+tests/lab/test_portable_math_accuracy.py checks the bounds in BOUNDS_ULP on coarser grids.
 """
 
 import argparse

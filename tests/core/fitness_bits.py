@@ -1,6 +1,6 @@
-"""Prints, as JSON, the exact bits of a small evolution's fitnesses, of the
-exported paper frog's MJCF and of the double pole's states, and which numpy
-SIMD targets and which OpenBLAS kernel this process uses.
+"""Prints, as JSON, the exact bits of a small evolution's fitnesses and of the
+exported paper frog's MJCF, and which numpy SIMD targets and which OpenBLAS
+kernel this process uses.
 
 Run as a script by test_portable_math.py, once per NPY_DISABLE_CPU_FEATURES or
 OPENBLAS_CORETYPE setting (both are read at import, so each setting needs its
@@ -19,9 +19,7 @@ import numpy as np
 from frog_addon.evolve.esp import Esp, EspSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
-from frog_addon.sim.controller import ElmanNetworks, NetworkShape
 from frog_addon.sim.evaluation import BatchEvaluator
-from lab import double_pole
 
 try:  # numpy 2
     from numpy._core import _multiarray_umath as numpy_simd
@@ -30,7 +28,6 @@ except ImportError:  # numpy 1.26
 
 GENERATIONS = 2
 N_HIDDEN = 4
-DOUBLE_POLE_ACTIONS = 300
 
 
 def evolution_fitness_bits(mode: str) -> list[str]:
@@ -45,19 +42,6 @@ def evolution_fitness_bits(mode: str) -> list[str]:
         esp.tell(fitness)
         bits += [float(f).hex() for f in fitness]
     return bits
-
-
-def double_pole_state_bits() -> list[str]:
-    """The double pole's states after a few hundred actions of 3 random networks."""
-    shape = NetworkShape(double_pole.NETWORK_INPUTS, 5, 1)
-    genomes = np.random.default_rng(5).uniform(-3, 3, (3, 5, shape.genome_length))
-    networks = ElmanNetworks.from_neuron_genomes(shape, genomes, "sigmoid")
-    networks.reset()
-    state = double_pole.initial_state(3)  # (6, 3)
-    for _ in range(DOUBLE_POLE_ACTIONS):
-        action = networks.step(double_pole.network_inputs(state).T)[:, 0]
-        state = double_pole.apply_action(state, action)
-    return [float(v).hex() for v in state.T.ravel()]
 
 
 def numpy_arctan2_digest() -> str:
@@ -112,7 +96,6 @@ if __name__ == "__main__":
                 "model_xml": exported_model_digests(),
                 "muscle": evolution_fitness_bits("muscle"),
                 "skeleton": evolution_fitness_bits("skeleton"),
-                "double_pole": double_pole_state_bits(),
             }
         )
     )

@@ -26,7 +26,6 @@ from frog_addon.sim.mjcf import (
     tendon_jacobian,
 )
 from frog_addon.sim.variants import preset
-from lab import guards
 
 
 @pytest.fixture(scope="module", params=["paper", "paper-v1"])
@@ -175,30 +174,6 @@ def test_moment_arms_never_change_sign_over_a_joints_range(spec, muscle_frog):
     assert checked == 2 * (9 + 2 * 2)
 
 
-@pytest.mark.parametrize("mode", ["muscle", "skeleton"])
-def test_frog_settles_at_rest(spec, mode):
-    resting = guards.rest(build_model(spec, mode), spec)
-    assert np.all(np.isfinite(resting.joint_angles_rad))
-    assert resting.torso_height_m > 0.03
-    assert resting.deepest_penetration_m < 0.003, (
-        f"penetration {resting.deepest_penetration_m * 1000:.1f} mm"
-    )
-    # settled: barely moving any more
-    assert resting.fastest_dof < 0.2
-
-
-def test_all_extensors_on_lifts_the_frog_off_the_floor(muscle_frog):
-    jump = guards.extensor_jump(muscle_frog)
-    assert jump.flight_s > 0.05, f"in the air for {jump.flight_s:.3f} s only"
-    assert jump.head_rise_m > 0.03
-    assert jump.head_forward_m > 0.05  # it jumped forwards
-
-
-def test_skeleton_servos_reach_both_ends_of_every_range(spec, skeleton_frog):
-    worst = guards.servo_reach(skeleton_frog, spec)
-    assert worst < guards.SERVO_REACH_RAD, f"a servo stops {math.degrees(worst):.1f} deg short"
-
-
 def test_sensors_report_what_the_controller_reads(spec, muscle_frog):
     model, layout = muscle_frog.model, muscle_frog.layout
     data = initial_data(muscle_frog)
@@ -337,36 +312,6 @@ def test_an_envelope_servo_inside_its_limits_adds_nothing(envelope_frogs):
             assert torques[0] == pytest.approx(demand, abs=1e-9)
             checked += 1
     assert checked >= 40
-
-
-def _reference(spec, mode):
-    return build_model(
-        guards.with_substeps(spec, guards.REFERENCE_SUBSTEPS), mode, guards.REFERENCE_PHYSICS
-    )
-
-
-@pytest.mark.parametrize("mode", ["muscle", "skeleton"])
-def test_default_physics_comes_to_rest_as_the_converged_reference(spec, mode):
-    ours = guards.rest(build_model(spec, mode), spec)
-    reference = guards.rest(_reference(spec, mode), spec)
-    torso = abs(ours.torso_height_m - reference.torso_height_m)
-    assert torso <= guards.REST_TORSO_M, f"torso {torso * 1000:.2f} mm off the reference"
-    angle = np.abs(ours.joint_angles_rad - reference.joint_angles_rad).max()
-    assert angle <= guards.REST_ANGLE_RAD, f"a joint {math.degrees(angle):.2f} deg off"
-
-
-def test_default_physics_jumps_as_the_converged_reference(spec, muscle_frog):
-    # (skeleton mode has no jump pulse: its servos hold angles, not forces)
-    ours = guards.extensor_jump(muscle_frog)
-    reference = guards.extensor_jump(_reference(spec, "muscle"))
-    flight = abs(ours.flight_s / reference.flight_s - 1)
-    assert flight <= guards.FLIGHT_RELATIVE, (
-        f"flight {ours.flight_s:.4f} s against the reference's {reference.flight_s:.4f} s"
-    )
-    rise = abs(ours.head_rise_m / reference.head_rise_m - 1)
-    assert rise <= guards.HEAD_RISE_RELATIVE, (
-        f"head rise {ours.head_rise_m * 1000:.1f} mm against {reference.head_rise_m * 1000:.1f}"
-    )
 
 
 def test_the_name_clash_check_knows_every_name_the_writer_gives(spec, muscle_frog, skeleton_frog):

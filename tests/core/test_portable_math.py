@@ -1,7 +1,7 @@
-"""portable_math: accuracy against long double, and the same fitness bits
-whichever SIMD kernels numpy is allowed to use."""
+"""portable_math: its edge values, and the same fitness bits whichever SIMD
+kernels numpy and OpenBLAS are allowed to use (its accuracy against long
+double: tests/lab/test_portable_math_accuracy.py, with the lab's tool)."""
 
-import importlib.util
 import json
 import os
 import platform
@@ -20,26 +20,6 @@ except ImportError:  # numpy 1.26
     from numpy.core import _multiarray_umath as numpy_simd
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def load_accuracy_tool():
-    spec = importlib.util.spec_from_file_location(
-        "portable_math_accuracy", REPO / "lab" / "portable_math_accuracy.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.mark.skipif(
-    np.finfo(np.longdouble).nmant < 63, reason="the reference needs x87 long double (x86-64)"
-)
-def test_accuracy_against_long_double_on_dense_grids():
-    tool = load_accuracy_tool()
-    measured = tool.measure(points=200_000)
-    assert set(measured) == set(tool.BOUNDS_ULP)
-    for name, bound in tool.BOUNDS_ULP.items():
-        assert measured[name]["max_ulp"] < bound, (name, measured[name])
 
 
 def test_edge_values():
@@ -66,11 +46,13 @@ def simd_settings() -> dict[str, str]:
     return {"default": "", "no AVX-512": " ".join(avx512), "baseline only": " ".join(targets)}
 
 
-def run_fitness_bits(settings: dict[str, dict[str, str]]) -> dict[str, dict]:
-    """tests/core/fitness_bits.py once per environment in `settings`, all at once."""
+def run_fitness_bits(
+    settings: dict[str, dict[str, str]], script: Path = REPO / "tests" / "core" / "fitness_bits.py"
+) -> dict[str, dict]:
+    """`script` (tests/core/fitness_bits.py) once per environment in `settings`, all at once."""
     processes = {
         name: subprocess.Popen(
-            [sys.executable, str(REPO / "tests" / "core" / "fitness_bits.py")],
+            [sys.executable, str(script)],
             env={**os.environ, **variables, "PYTHONPATH": str(REPO)},
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )
@@ -103,8 +85,8 @@ def openblas_kernels_this_cpu_runs() -> list[str]:
 def test_fitness_and_model_bits_do_not_depend_on_the_openblas_kernel():
     """numpy's dot, matmul and linalg.norm call OpenBLAS, whose kernel is chosen
     by the CPU; with the AVX-512 one the exported model's positions changed in
-    the 13th digit, and the evolution with them. The exported paper frog, a small
-    evolution and the double pole give the same bits with every kernel this CPU
+    the 13th digit, and the evolution with them. The exported paper frog and a
+    small evolution give the same bits with every kernel this CPU
     can run (the project runs on Linux x86-64: README)."""
     assert platform.machine() == "x86_64", "OpenBLAS's x86-64 kernels are what this compares"
     kernels = openblas_kernels_this_cpu_runs()
@@ -114,7 +96,7 @@ def test_fitness_and_model_bits_do_not_depend_on_the_openblas_kernel():
         name: run["openblas_kernel"] for name, run in runs.items()}
     first = runs[kernels[0]]
     for name, run in runs.items():
-        for quantity in ("model_xml", "muscle", "skeleton", "double_pole"):
+        for quantity in ("model_xml", "muscle", "skeleton"):
             assert run[quantity] == first[quantity], (name, quantity)
     if "SkylakeX" in runs:
         # numpy's own products do change with the AVX-512 kernel: the comparison
@@ -123,8 +105,8 @@ def test_fitness_and_model_bits_do_not_depend_on_the_openblas_kernel():
 
 
 def test_fitness_bits_do_not_depend_on_numpys_simd_kernels():
-    """A small evolution (both modes: evaluation, ESP's mutations) and the double
-    pole give the same bits with numpy's AVX-512 and AVX2/FMA3 kernels allowed or
+    """A small evolution (both modes: evaluation, ESP's mutations) gives the
+    same bits with numpy's AVX-512 and AVX2/FMA3 kernels allowed or
     disabled. Each setting is its own process: numpy reads it at import."""
     runs = run_fitness_bits(
         {name: {"NPY_DISABLE_CPU_FEATURES": disabled} for name, disabled in simd_settings().items()}
@@ -134,7 +116,7 @@ def test_fitness_bits_do_not_depend_on_numpys_simd_kernels():
         disabled = simd_settings()[name].split()
         # the setting took effect: none of its targets is in use
         assert not set(run["simd_targets_on"]) & set(disabled), (name, run["simd_targets_on"])
-        for quantity in ("muscle", "skeleton", "double_pole"):
+        for quantity in ("muscle", "skeleton"):
             assert run[quantity] == default[quantity], (name, quantity)
     if set(default["simd_targets_on"]) & set(simd_settings()["no AVX-512"].split()):
         # on an AVX-512 CPU numpy's own arctan2 does change: the comparison above

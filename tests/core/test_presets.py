@@ -1,19 +1,14 @@
-"""The named presets: the shipped frog ("paper"), the first model
-("paper-v1") and its hypothesis-test variants (docs/model.md), and
-lab/ablations.py, which evolves the variants."""
+"""The named presets: the shipped frog ("paper") and the first model
+("paper-v1"; docs/model.md)."""
 
-import dataclasses
 import json
 
 import pytest
 
 from frog_addon.cli.main import main
-from frog_addon.experiment.compare import finished_run
 from frog_addon.model import presets
 from frog_addon.model.spec import spec_to_dict
 from frog_addon.sim import mjcf, variants
-from lab import ablations as tool
-from lab.variants import variant
 
 
 def knee_arms_mm(spec):
@@ -62,7 +57,8 @@ def test_the_longer_knee_lever_lengthens_only_the_knee_extensors_arm():
     assert before["knee_extensor.L"] == pytest.approx(2.88, abs=0.01)
     assert after["knee_extensor.L"] == pytest.approx(4.33, abs=0.01)
     assert after["knee_flexor.L"] == pytest.approx(before["knee_flexor.L"], abs=1e-9)
-    assert variant("knee-lever").muscles == presets.paper_frog().muscles
+    longer = presets.with_longer_knee_lever(presets.paper_frog_v1())
+    assert longer.muscles == presets.paper_frog().muscles
 
 
 def test_the_servo_limit_changes_nothing_in_muscle_mode():
@@ -71,30 +67,8 @@ def test_the_servo_limit_changes_nothing_in_muscle_mode():
     assert mjcf.build_model(constant).xml == mjcf.build_model(presets.paper_frog()).xml
 
 
-def test_servo_speed_damps_every_hinge_a_muscle_crosses():
-    spec = variant("servo-speed", "skeleton")
-    v1 = {joint.name: joint for joint in presets.paper_frog_v1().joints}
-    for joint in spec.joints:
-        added = joint.damping_nms_per_rad - v1[joint.name].damping_nms_per_rad
-        if joint.name.startswith("wrist"):
-            assert added == 0.0  # no muscle crosses the wrist
-        else:
-            assert added > 0.0, joint.name
-        assert dataclasses.replace(joint, damping_nms_per_rad=0.0) == dataclasses.replace(
-            v1[joint.name], damping_nms_per_rad=0.0
-        )
-    mjcf.build_model(spec)
-
-
-def test_both_changes_damp_the_knee_by_the_longer_levers_slope_too():
-    def knee_damping(name):
-        spec = variant(name, "skeleton")
-        return next(j.damping_nms_per_rad for j in spec.joints if j.name == "knee.L")
-
-    assert knee_damping("knee-lever-servo-speed") > knee_damping("servo-speed")
-
-
 def test_an_unknown_preset_is_refused_with_the_known_ones():
+    assert list(variants.PRESETS) == ["paper", "paper-v1"]  # what Create Paper Frog offers
     with pytest.raises(ValueError, match="paper-v1"):
         variants.preset("paper-v3")
 
@@ -104,19 +78,3 @@ def test_cli_writes_the_preset_by_name(tmp_path, name):
     out = tmp_path / "frog.json"
     assert main(["spec", "--preset", name, "-o", str(out)]) == 0
     assert json.loads(out.read_text()) == spec_to_dict(variants.preset(name))
-
-
-def test_ablations_tool_evolves_a_variant_in_a_run_folder_of_its_preset(tmp_path, capsys):
-    assert tool.main(["knee-lever", "--seeds", "3", "--generations", "1", "--out",
-                      str(tmp_path)]) == 0
-    folder = tmp_path / "muscle-knee-lever-seed3"
-    saved = json.loads((folder / "spec.json").read_text())
-    assert saved == spec_to_dict(variant("knee-lever"))
-    row, _ = finished_run(folder)
-    assert (row.mode, row.seed, row.generations) == ("muscle", 3, 1)
-    table = (tmp_path / "table-knee-lever.md").read_text()
-    assert f"{row.cumulative_distance_m:.3f}" in table
-    # rerunning resumes the finished run instead of starting again
-    assert tool.main(["knee-lever", "--seeds", "3", "--generations", "1", "--out",
-                      str(tmp_path)]) == 0
-    assert finished_run(folder)[0] == row

@@ -5,15 +5,16 @@ that a difference under another physics candidate is the physics' alone."""
 from pathlib import Path
 
 import numpy as np
-from frogs import short_frog
 
 from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from lab import physics_ablation
 
 
 def test_the_default_candidate_evolves_as_an_evolution_run(tmp_path):
-    spec = short_frog(steps=20)
+    spec = presets.paper_frog()
+    spec.environment.episode_steps = 20
     settings = RunSettings(mode="muscle", generations=3, n_hidden=3, subpop_size=4,
                            trials_per_neuron=2, seed=5)
     run = EvolutionRun.create(tmp_path / "run", spec, settings, nthread=1)
