@@ -3,11 +3,13 @@
 #   make setup        create/refresh .venv-bpy45 (Blender 4.5, Python 3.11),
 #                     .venv-bpy53 (Blender 5.3, Python 3.13) and .venv-core
 #                     (Python 3.13, no Blender) from requirements/
-#   make demo         setup, then export the paper frog (both modes) into out/demo/
-#   make test         setup, lint, core tests (without bpy, and on Python 3.11),
-#                     Blender tests on both lines,
-#                     extension tests (build, validate, install from the zip),
-#                     the GPU backend's tests on warp's CPU device,
+#   make demo         setup, then the whole pipeline headless into out/demo/: build,
+#                     evolve (a short budget) and bake the paper frog, load and
+#                     render a shipped example run, save the .blend
+#   make test         setup (and setup-gpu), lint, core tests (without bpy, and
+#                     on Python 3.11), the lab's tests, Blender tests on both
+#                     lines, extension tests (build, validate, install from
+#                     the zip), the GPU backend's tests on warp's CPU device,
 #                     the Blender program's suites (test-blender-app)
 #   make setup-gpu    create/refresh .venv-gpu (Python 3.13, MuJoCo Warp) from
 #                     requirements/gpu.txt: the optional `--backend warp`
@@ -31,8 +33,8 @@ PYCORE := .venv-core/bin/python
 PYGPU := .venv-gpu/bin/python
 PYTEST := -m pytest -p no:cacheprovider
 
-.PHONY: help setup setup-gpu demo test lint test-core test-blender test-extension test-gpu \
-	extension blender-site blender-app blender-app-site test-blender-app clean
+.PHONY: help setup setup-gpu demo test lint test-core test-lab test-blender test-extension \
+	test-gpu extension blender-site blender-app blender-app-site test-blender-app clean
 
 help:
 	@sed -n '1,/^$$/p' Makefile | sed 's/^# \{0,1\}//'
@@ -49,7 +51,8 @@ setup-gpu:
 	@if [ -z "$(SETUP_DONE)" ]; then bash tools/setup_venvs.sh gpu; fi
 
 test: setup setup-gpu
-	$(MAKE) SETUP_DONE=1 lint test-core test-blender test-extension test-gpu test-blender-app
+	$(MAKE) SETUP_DONE=1 lint test-core test-lab test-blender test-extension test-gpu \
+		test-blender-app
 	@echo "make test: all passed"
 
 lint: setup
@@ -60,6 +63,11 @@ lint: setup
 test-core: setup
 	$(PYCORE) $(PYTEST) tests/core
 	$(PY45) $(PYTEST) tests/core
+
+# The lab's benchmarks, studies and the double pole (lab/), on both lines too.
+test-lab: setup
+	$(PYCORE) $(PYTEST) tests/lab
+	$(PY45) $(PYTEST) tests/lab
 
 test-blender: setup
 	$(PY45) $(PYTEST) tests/blender

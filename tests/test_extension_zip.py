@@ -91,6 +91,8 @@ def test_manifest_declares_what_blender_needs():
     assert "blender_version_max" not in manifest  # one zip serves every line
     assert set(manifest["platforms"]) == set(PLATFORMS)
     assert manifest["permissions"]["files"]
+    # the lab (benchmarks, studies), the tools and the tests stay out of the zip
+    assert {"lab", "tools", "tests"} <= excluded_top_level_dirs()
 
 
 def test_one_zip_per_platform(extension_zips):
@@ -122,6 +124,7 @@ def test_zip_holds_both_python_abis_for_its_platform_only(extension_zips, platfo
 def test_zip_holds_the_addon_and_nothing_else(extension_zips):
     packages = addon_packages()
     assert {"frog_addon", "operators", "panels", "properties"} <= set(packages)
+    assert "lab" not in packages
     allowed_top = {"__init__.py", "blender_manifest.toml", "LICENSE", "wheels", "examples",
                    *packages}
     shipped = ("examples/runs",)  # the example runs Load Example Run replays; no scripts

@@ -166,3 +166,141 @@ def test_importing_the_whole_core_loads_no_blender_module():
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
     assert len(modules) == len(core_modules()) - 1
+
+
+# --- the lab wing (lab/): the product never imports it, it uses only the
+# product's public names, and its modules and the tools import in no circle.
+
+REPO = CORE.parent
+LAB = REPO / "lab"
+# What ships or serves the product: the core, the add-on's Blender packages,
+# its entry point, the tools and the product's tests.
+PRODUCT = ("frog_addon", "adapters", "operators", "panels", "properties", "tools", "examples")
+
+
+def product_files() -> list[Path]:
+    files = [REPO / "__init__.py", *sorted((REPO / "tests").glob("*.py"))]
+    for folder in (*PRODUCT, "tests/core", "tests/blender", "tests/gpu"):
+        files += sorted((REPO / folder).rglob("*.py"))
+    return files
+
+
+def absolute_imports(source: str, filename: str = "<source>") -> list[tuple[int, str, list[str]]]:
+    """(line, module, names imported from it) of every absolute import, those
+    inside functions included; `import a.b` gives ("a.b", [])."""
+    found = []
+    for node in ast.walk(ast.parse(source, filename)):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name, []) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            found.append((node.lineno, node.module, [alias.name for alias in node.names]))
+    return found
+
+
+def lab_imports(source: str, filename: str = "<source>") -> list[str]:
+    """Where `source` imports the lab, one line each."""
+    return [
+        f"{filename}:{line}: imports {module}"
+        for line, module, names in absolute_imports(source, filename)
+        if module == "lab" or module.startswith("lab.")
+    ]
+
+
+def private_reach_ins(source: str, filename: str = "<source>") -> list[str]:
+    """Where `source` imports a private name of the product (`from
+    frog_addon.x import _y`) or reads one off an imported product module
+    (`import frog_addon.model.portable_math as pm` ... `pm._y`)."""
+    problems, modules = [], set()
+    tree = ast.parse(source, filename)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and (
+            node.module.split(".")[0] in PRODUCT
+        ):
+            for alias in node.names:
+                if alias.name.startswith("_"):
+                    problems.append(f"{filename}:{node.lineno}: imports {node.module}.{alias.name}")
+                else:
+                    modules.add(alias.asname or alias.name)
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in PRODUCT and alias.asname:
+                    modules.add(alias.asname)
+    for node in ast.walk(tree):
+        if (
+            isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+            and node.value.id in modules and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
+            problems.append(f"{filename}:{node.lineno}: reads {node.value.id}.{node.attr}")
+    return problems
+
+
+def test_no_product_module_and_no_product_test_imports_the_lab():
+    problems = []
+    for path in product_files():
+        problems += lab_imports(path.read_text(), path.relative_to(REPO).as_posix())
+    assert problems == []
+
+
+def test_the_lab_imports_only_the_products_public_names():
+    problems = []
+    for path in sorted(LAB.rglob("*.py")):
+        problems += private_reach_ins(path.read_text(), path.relative_to(REPO).as_posix())
+    assert problems == []
+
+
+def import_graph(folders: tuple[str, ...]) -> dict[str, set[str]]:
+    """{module: the modules of `folders` it imports} for the modules below
+    those folders of the repository (lab.x, tools.y)."""
+    modules = {
+        ".".join(path.relative_to(REPO).with_suffix("").parts).removesuffix(".__init__"): path
+        for folder in folders for path in sorted((REPO / folder).rglob("*.py"))
+    }
+    graph = {}
+    for name, path in modules.items():
+        targets = set()
+        for _, module, names in absolute_imports(path.read_text(), str(path)):
+            targets |= {module} | {f"{module}.{n}" for n in names}
+        graph[name] = {t for t in targets if t in modules and t != name and "." in t}
+    return graph
+
+
+def circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import circles of `graph`, each as the path that closes it."""
+    found, state = [], {}
+
+    def visit(node, path):
+        state[node] = "open"
+        for target in sorted(graph[node]):
+            if state.get(target) == "open":
+                found.append([*path[path.index(target):], target])
+            elif target not in state:
+                visit(target, [*path, target])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return found
+
+
+def test_the_lab_and_the_tools_import_in_no_circle_and_the_tools_not_the_lab():
+    graph = import_graph(("lab", "tools"))
+    assert circles(graph) == []
+    assert {m: t for m, t in graph.items() if m.startswith("tools.") and
+            any(x.startswith("lab.") for x in t)} == {}
+
+
+def test_the_lab_checks_find_what_they_look_for():
+    assert lab_imports("def f():\n    from lab import guards\n", "x.py") == [
+        "x.py:2: imports lab"]
+    assert lab_imports("import lab.double_pole\nimport labrador\n", "x.py") == [
+        "x.py:1: imports lab.double_pole"]
+    assert private_reach_ins(
+        "from frog_addon.experiment.plots import _pyplot, save_figure\n"
+        "from frog_addon.model import portable_math as pm\n"
+        "x = pm._SIN, pm.sin, pm.__name__\n", "x.py"
+    ) == ["x.py:1: imports frog_addon.experiment.plots._pyplot", "x.py:3: reads pm._SIN"]
+    assert circles({"lab.a": {"lab.b"}, "lab.b": {"lab.a"}, "lab.c": {"lab.a"}}) == [
+        ["lab.a", "lab.b", "lab.a"]]
+    assert circles({"lab.a": {"lab.b"}, "lab.b": set()}) == []
