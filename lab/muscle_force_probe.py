@@ -7,7 +7,7 @@ the shipped physics. Per k: how many of the episodes diverged (a non-finite
 state or a MuJoCo warning, as the evaluator counts them) and the fastest the
 head moved. docs/model.md, "Plausible strength", quotes the table.
 
-    python -m tools.muscle_force_probe [--episodes 6] [--seconds 1.0]
+    python -m lab.muscle_force_probe [--episodes 6] [--seconds 1.0]
 """
 
 import argparse
