@@ -34,6 +34,7 @@ class FROG_PT_model(FrogPanel, bpy.types.Panel):
         layout.prop(settings, "symmetric")
         layout.prop(settings, "servo_limit")
         layout.operator("frog.create_paper_frog", icon="OUTLINER_OB_ARMATURE")
+        layout.operator("frog.import_mjcf", icon="IMPORT")
         column = layout.column(align=True)
         column.operator("frog.make_body", icon="MESH_UVSPHERE")
         column.operator("frog.add_joint", icon="EMPTY_SINGLE_ARROW")

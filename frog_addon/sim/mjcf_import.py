@@ -137,6 +137,9 @@ class ImportReport:
     changed: list[str] = field(default_factory=list)
     lights: list[SceneLight] = field(default_factory=list)
     cameras: list[SceneCamera] = field(default_factory=list)
+    renamed: dict[str, str] = field(default_factory=dict)
+    """The new name -> the file's, of each element renamed (names are unique
+    across kinds in the add-on, per kind in MuJoCo)."""
 
     def message(self) -> str:
         """One message listing every unsupported element, then the changes."""
@@ -245,6 +248,9 @@ class _Reader:
         self.kept_body: dict[int, int] = {}  # MuJoCo body id -> the kept body it is part of
         self.joint_of_body: dict[int, int] = {}  # kept body -> its hinge (MuJoCo joint id)
         self.addon = self._is_addon_file()
+        # Blender gives every element one object, so names are unique across
+        # bodies, joints and muscles (MuJoCo's namespaces are per kind)
+        self.used_names: set[str] = set()
 
     # --- names --------------------------------------------------------------
 
@@ -333,7 +339,7 @@ class _Reader:
 
     def _read_tree(self, root: int) -> None:
         m = self.model
-        used_names: set[str] = set()
+        used_names = self.used_names
         root_joints = list(range(m.body_jntadr[root], m.body_jntadr[root] + m.body_jntnum[root]))
         if not (len(root_joints) == 1 and m.jnt_type[root_joints[0]] == mujoco.mjtJoint.mjJNT_FREE):
             what = listed(self._joint_label(j) for j in root_joints) or "none (fixed to the world)"
@@ -368,13 +374,21 @@ class _Reader:
                 self.joint_of_body[body] = hinges[0]
 
     def _keep(self, body: int, name: str, used: set[str]) -> None:
-        base, count = name, 1
-        while name in used:
-            count += 1
-            name = f"{base}_{count}"
-        used.add(name)
         self.kept_body[body] = body
-        self.body_name[body] = name
+        self.body_name[body] = self._unique(name, "body", "body")
+
+    def _unique(self, name: str, kind: str, suffix: str) -> str:
+        """`name`, or `name_suffix` (and a number) when another element has it."""
+        given, candidate, count = name, name, 1
+        while candidate in self.used_names:
+            candidate = f"{given}_{suffix}" if count == 1 else f"{given}_{suffix}{count}"
+            count += 1
+        self.used_names.add(candidate)
+        if candidate != given:
+            self.report.renamed[candidate] = given
+            self.report.changed.append(
+                f"{kind} {given!r} renamed {candidate!r}: another element has its name")
+        return candidate
 
     def _bodies(self) -> list[Body]:
         return [self._body(b) for b in self.body_name]
@@ -478,7 +492,8 @@ class _Reader:
         self.joint_name: dict[int, str] = {}
         self._joint_ref: dict[int, float] = {}
         for body, joint in order:
-            name = self._name(mujoco.mjtObj.mjOBJ_JOINT, joint, f"{self.body_name[body]}_hinge")
+            name = self._unique(self._name(mujoco.mjtObj.mjOBJ_JOINT, joint,
+                                           f"{self.body_name[body]}_hinge"), "joint", "joint")
             ref = float(m.qpos0[m.jnt_qposadr[joint]])
             if m.jnt_limited[joint]:
                 low, high = (float(v) - ref for v in m.jnt_range[joint])
@@ -543,7 +558,8 @@ class _Reader:
         if self.addon and m.ntendon == 0:
             return self._site_muscles(joints)
         for tendon in range(m.ntendon):
-            name = self._name(mujoco.mjtObj.mjOBJ_TENDON, tendon, f"tendon{tendon}")
+            name = self._unique(self._name(mujoco.mjtObj.mjOBJ_TENDON, tendon, f"tendon{tendon}"),
+                                "tendon", "muscle")
             start, count = m.tendon_adr[tendon], m.tendon_num[tendon]
             types = [m.wrap_type[i] for i in range(start, start + count)]
             if any(t == mujoco.mjtWrap.mjWRAP_JOINT for t in types):
@@ -906,6 +922,13 @@ class _Reader:
         if self.addon and key >= 0:
             adr = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, names.ROOT_JOINT)]
             place = not _same(float(m.key_qpos[key][adr + 2]), float(m.qpos0[adr + 2]))
+            if not place:
+                # an unmoved key: placing was off, or the frog stood on the
+                # floor already (then either gives the same file; on is the default)
+                data = mujoco.MjData(m)
+                data.qpos[:] = m.key_qpos[key]
+                mujoco.mj_forward(m, data)
+                place = abs(mjcf._lowest_point_z(m, data)) < 1e-12
         return Environment(
             gravity_m_s2=float(max(0.0, -gravity[2])), friction=friction, control_step_s=control,
             substeps=substeps, place_on_ground=place,

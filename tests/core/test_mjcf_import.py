@@ -70,7 +70,9 @@ def test_foreign_models_keep_masses_inertias_joints_and_ranges(name, tmp_path):
         np.testing.assert_allclose(data1.xipos[j] - data1.xipos[root1],
                                    data0.xipos[i] - data0.xipos[root0], atol=1e-6)
     for joint in spec.joints:
-        i, j = original.joint(joint.name).id, model.joint(joint.name).id
+        # half_cheetah's joints share their bodies' names: Blender needs one each
+        i = original.joint(report.renamed.get(joint.name, joint.name)).id
+        j = model.joint(joint.name).id
         assert original.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE
         if original.jnt_limited[i]:
             ref = original.qpos0[original.jnt_qposadr[i]]
@@ -85,7 +87,8 @@ def test_foreign_models_keep_masses_inertias_joints_and_ranges(name, tmp_path):
     hinges = {original.joint(i).name for i in range(original.njnt)
               if original.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE}
     named = " ".join(report.unsupported + report.changed)
-    assert all(h in {j.name for j in spec.joints} or repr(h) in named for h in hinges)
+    imported = {report.renamed.get(j.name, j.name) for j in spec.joints}
+    assert all(h in imported or repr(h) in named for h in hinges)
     assert "equivalent-inertia ellipsoid" in report.message()
 
 
