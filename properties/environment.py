@@ -23,8 +23,8 @@ class FrogEnvironmentSettings(bpy.types.PropertyGroup):
                                description="Control steps per episode; the paper: 200 (3.33 s)")
     substeps: IntProperty(
         name="Physics Substeps", default=0, min=0,
-        description="Physics steps per control step; 0: the control mode's own (muscle 7,"
-        " skeleton 10)",
+        description="Physics steps per control step; 0: the control mode's own (10 in both"
+        " modes)",
     )
     light_distance: FloatProperty(
         name="Light Distance", default=5.0, min=1e-3, precision=2,

@@ -1,7 +1,7 @@
 """The code's shape at one or more commits, side by side: Python files and
 lines, the `duplicates` pairs, the largest modules and the longest functions.
 
-    python -m tools.code_stats 8722dd5 HEAD [--top 10]
+    python -m tools.code_stats COMMIT HEAD [--top 10]
 
 Each commit's tracked files are read from `git archive` into a temporary
 folder (the working tree is not looked at), so any two commits compare the

@@ -2,7 +2,7 @@
 can be replayed and baked without evolving (the repository's examples/runs/).
 
     save_example("reports/x/runs/muscle-seed3", "examples/runs/paper-muscle",
-                 description="...", source={"commit": "abc1234", "command": "..."})
+                 description="...", source={"commit": "...", "command": "..."})
     example = load_example("examples/runs/paper-muscle")
     trajectory = example.replay()     # ExampleError unless it is the recorded fitness, bit for bit
     shipped_examples()                # the folders under examples/runs, by name
@@ -44,9 +44,9 @@ class ExampleError(Exception):
     """An example run is missing, corrupt or does not replay as recorded."""
 
 
-# The muscle frog's default physics step from 909b777 to ffca840, which
-# examples of then were made at without writing it down.
-MUSCLE_SUBSTEPS_909B777_TO_FFCA840 = 7
+# The muscle frog's earlier default physics step, which version-1 examples
+# whose spec.json records no substeps may have been made at.
+EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS = 7
 
 
 @dataclass
@@ -73,7 +73,7 @@ class ExampleRun:
 
         An example whose spec.json leaves the physics step unset (written
         before examples recorded it) was made at the muscle frog's default of
-        its day: today's, or the 7 substeps of 909b777 to ffca840. A muscle
+        its day: today's, or the earlier 7 substeps. A muscle
         example that does not replay as recorded at today's default is replayed
         at those 7; if that gives the recorded fitness bit for bit, the example
         was made there, and `spec` records it from then on (so a scene built
@@ -85,13 +85,13 @@ class ExampleRun:
             return trajectory
         if self.spec.environment.substeps is None and self.settings.mode == "muscle":
             earlier = replace(self.spec, environment=replace(
-                self.spec.environment, substeps=MUSCLE_SUBSTEPS_909B777_TO_FFCA840))
+                self.spec.environment, substeps=EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS))
             at_earlier = self._replay_on(earlier)
             if at_earlier.fitness == self.fitness:
                 self.spec = earlier
                 return at_earlier
-            tried = (f" (and at the {MUSCLE_SUBSTEPS_909B777_TO_FFCA840} substeps of "
-                     f"909b777 to ffca840: {at_earlier.fitness!r}; today's default is "
+            tried = (f" (and at the {EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS} earlier "
+                     f"substeps: {at_earlier.fitness!r}; today's default is "
                      f"{substeps(self.spec, 'muscle')})")
         else:
             tried = ""

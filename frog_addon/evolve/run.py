@@ -257,8 +257,9 @@ def _folder_contents(folder: Path, limit: int = 5) -> str:
 
 
 def _never_checkpointed(folder: Path) -> str:
-    """The message for a run.json without a checkpoint.json: only code before
-    the atomic run creation (issue 18) could leave one, cut off between them."""
+    """The message for a run.json without a checkpoint.json: only code that
+    did not yet create run folders atomically could leave one, cut off
+    between the two files."""
     return (
         f"{folder}: holds a run that never saved its first checkpoint ({RUN_FILE}, no "
         f"{CHECKPOINT_FILE}: it was cut off while being created, by a version before run "
@@ -716,8 +717,8 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
 def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str) -> FrogSpec:
     """`spec` stepped as the run was evolved: a spec that leaves the substeps
     to the mode's default gets those its model.xml records, so that a run
-    started before a default changed (the muscle frog's 7 substeps up to
-    issue 11) goes on, replays and bakes on its own physics."""
+    started before a default changed (the muscle frog's earlier 7 substeps)
+    goes on, replays and bakes on its own physics."""
     from ..sim import mjcf
 
     if spec.environment.substeps is not None:
@@ -746,7 +747,7 @@ def read_history(folder) -> list[dict]:
 def _check_same_model(folder: Path, run: EvolutionRun) -> None:
     """Refuse to go on with a run whose model.xml (the MJCF it was evolved on,
     physics included) differs from what this code builds from its spec.json and
-    mode: e.g. a muscle run started before the per-mode physics (issue 15)."""
+    mode: e.g. a muscle run started before the physics settings per mode."""
     from ..sim.mjcf import mjcf_differences
 
     path = folder / MODEL_FILE

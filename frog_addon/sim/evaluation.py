@@ -27,12 +27,10 @@ One episode, per control step t = 1 .. episode_steps (layout.episode_steps):
    extra physics: the persistent batch continues the next step from them
    (`mj_step2`), so each substep runs them once (MuJoCo's timers count one
    position stage per physics step), bit-identically to a full `mj_step`.
-   Until issue 15 a separate `Batch.forward(stage=mjSTAGE_VEL)` call did
-   the same work, with a second thread-pool round trip per control step;
-   commit 51fed5b had chosen it when about one run in four of the then
-   flaky bit-identity tests differed in the last bits on 2 threads with the
-   merged call; last-bit differences of that kind were later seen with the
-   separate call too (docs/engine.md, "Batched evaluation, exactly");
+   A separate `Batch.forward(stage=mjSTAGE_VEL)` call would do the same
+   work with a second thread-pool round trip per control step, and gives
+   the same last-bit exceptions (docs/engine.md, "Batched evaluation,
+   exactly");
 4. fitness += |head - light| (metres), from the head position sensor.
 
 Sharp edges:

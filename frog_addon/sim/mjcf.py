@@ -126,8 +126,8 @@ class PhysicsSettings:
 # bounds of lab/guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
 # the muscles' velocity term explicit, joint damping implicit) at 10 substeps,
 # the closest setting to the converged reference on paper-scale evolved
-# controllers; at 7 (issue 15's first choice) a jumping gait that the
-# reference keeps fell from 8 jumps to 3. Servos: implicitfast (with Euler
+# controllers; at 7 a jumping gait that the reference keeps fell from 8
+# jumps to 3. Servos: implicitfast (with Euler
 # their explicit damping makes a free-floating frog's limbs jitter), and 10
 # substeps (at fewer, implicitfast's feet sink more than 1 mm deeper than the
 # reference's).

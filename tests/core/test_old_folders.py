@@ -123,7 +123,7 @@ def test_an_example_that_replays_at_neither_step_names_both(tmp_path):
     (folder / "example.json").write_text(json.dumps(document))
     with pytest.raises(ExampleError) as refused:
         load_example(folder).replay()
-    assert "and at the 7 substeps of 909b777 to ffca840" in str(refused.value)
+    assert "and at the 7 earlier substeps" in str(refused.value)
     assert "today's default is 10" in str(refused.value)
 
 
