@@ -64,6 +64,21 @@ def test_custom_creature_in_blender(line, tmp_path):
     assert (out / "inchworm_frog_runs" / "inchworm" / "trajectory.npz").exists()
 
 
+@pytest.mark.parametrize("line", BLENDER_PYTHONS)
+def test_import_hopper_in_blender(line, tmp_path):
+    out = tmp_path / "out"
+    stdout = run_example([BLENDER_PYTHONS[line], EXAMPLES / "import_hopper.py", "--out", out],
+                         tmp_path)
+    assert "import_hopper: imported 3 hinges: foot_joint, leg_joint, thigh_joint" in stdout
+    assert "rootx' (slide)" in stdout  # the import's report: the planar root replaced
+    assert "Info: The frog is valid" in stdout  # no moment arm flips sign over any range
+    model = mujoco.MjModel.from_xml_path(str(out / "hopper.xml"))
+    assert (model.nbody - 1, model.njnt - 1, model.nu, model.ntendon) == (4, 3, 6, 6)
+    assert (out / "hopper_frog_runs" / "hopper" / "trajectory.npz").exists()
+    assert sorted(p.name for p in (out / "frames").iterdir()) == [
+        "frame_0001.png", "frame_0016.png", "frame_0031.png"]
+
+
 def test_engine_api(tmp_path):
     stdout = run_example([sys.executable, EXAMPLES / "engine_api.py", "--out", tmp_path / "e"],
                          tmp_path)
