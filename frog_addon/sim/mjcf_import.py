@@ -262,10 +262,13 @@ class _Reader:
         return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
 
     def _is_addon_file(self) -> bool:
-        """The add-on's own export: its light, head and torso sites and its root joint."""
+        """The add-on's own export: its light, head and torso sites, its root
+        joint and its eyes' light sensors."""
         return all(self._site(n) >= 0 for n in (names.LIGHT_SITE, names.HEAD_SITE,
                                                  names.TORSO_SITE)) and mujoco.mj_name2id(
-            self.model, mujoco.mjtObj.mjOBJ_JOINT, names.ROOT_JOINT) >= 0
+            self.model, mujoco.mjtObj.mjOBJ_JOINT, names.ROOT_JOINT) >= 0 and all(
+            self._site(names.eye_site(eye)) >= 0 for eye in self._eye_names()) and bool(
+            self._eye_names())
 
     # --- the whole ------------------------------------------------------------
 
@@ -291,6 +294,9 @@ class _Reader:
         names_all = {item.name for item in joints + muscles}
         spec.symmetric = bool(sided) and all(mirror_name(n) in names_all for n in sided)
         if self.addon and mode == "muscle":
+            self.report.changed.append(
+                "the file is a muscle-mode export: it holds no servos; skeleton mode's are"
+                " the default ones (servo limit 'constant', caps from the muscles)")
             return spec
         if self._servo_joints and self.addon:
             spec = self._with_servo_strengths(spec)
@@ -871,6 +877,12 @@ class _Reader:
                 self._name(mujoco.mjtObj.mjOBJ_CAMERA, camera, f"camera{camera}"),
                 _vec(d.cam_xpos[camera]), _vec(_mat_to_quat(d.cam_xmat[camera])),
                 float(m.cam_fovy[camera])))
+        scene = [f"light {light.name!r}" for light in self.report.lights] + [
+            f"camera {camera.name!r}" for camera in self.report.cameras]
+        if scene and not self.addon:
+            self.report.changed.append(
+                f"{listed(scene)}: the scene's, not the model's (Blender's import adds them;"
+                " a model JSON holds none)")
         if not self.addon:
             extras = [("sensor", m.nsensor), ("contact pair", m.npair),
                       ("contact exclusion", m.nexclude), ("keyframe", m.nkey)]

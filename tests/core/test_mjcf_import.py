@@ -115,7 +115,8 @@ PLANTED = """
       <site name="s0" pos="0.1 0 0.05"/>
       <site name="lonely" pos="0 0 0.1"/>
       <body name="thigh" pos="-0.2 0 0">
-        <joint name="hip" type="hinge" axis="0 1 0" range="-60 60" stiffness="2" damping="0.1"/>
+        <joint name="hip" type="hinge" axis="0 1 0" range="-60 60" ref="20" stiffness="2"
+               springref="20" damping="0.1"/>
         <geom name="thigh_geom" type="ellipsoid" size="0.1 0.03 0.03" pos="-0.1 0 0" mass="0.5"/>
         <site name="s1" pos="-0.15 0 0.03"/>
       </body>
@@ -163,6 +164,7 @@ PLANTED = """
   </tendon>
   <actuator>
     <motor name="hip_motor" joint="hip" gear="10" ctrlrange="-1 1"/>
+    <position name="j_a_servo" joint="j_a" kp="50" forcerange="-3 3"/>
     <motor name="slide_motor" joint="slide_x" gear="5"/>
     <motor name="site_thruster" site="s0" gear="1 0 0 0 0 0"/>
     <muscle name="real_muscle" tendon="ball_muscle"/>
@@ -197,7 +199,11 @@ def test_each_unsupported_kind_is_named_and_the_rest_imported(tmp_path):
     assert len(report.unsupported) >= len(PLANTED_UNSUPPORTED)
     assert "sites on no tendon not kept (lonely)" in message
     assert [j.name for j in spec.joints] == ["hip", "j_a"]
-    assert spec.joint("hip").servo_max_torque_nm == pytest.approx(10.0)
+    # angles count from the modelled pose (the hinge's ref, 20 degrees)
+    assert spec.joint("hip").range_rad == pytest.approx((math.radians(-80), math.radians(40)))
+    assert spec.joint("hip").stiffness_nm_per_rad == 2.0
+    assert spec.joint("hip").servo_max_torque_nm == pytest.approx(10.0)  # gear x ctrl
+    assert spec.joint("j_a").servo_max_torque_nm == pytest.approx(3.0)  # the force limit
     (hip_muscle,) = [m for m in spec.muscles if m.name == "hip_muscle"]
     assert [w.joint for w in hip_muscle.wraps] == ["hip"]
     # the wrapped tendon's length as MuJoCo has it, in the file and after export
@@ -222,12 +228,16 @@ def test_a_composite_is_named_where_mujoco_refuses_it(tmp_path):
 
 
 def test_cli_imports_and_bad_input_is_an_error_line(tmp_path, capsys):
-    out = tmp_path / "hopper.json"
+    for name in FOREIGN:
+        out = tmp_path / f"{name}.json"
+        assert main(["import-mjcf", str(gymnasium_assets() / f"{name}.xml"), "-o", str(out)]) == 0
+        assert f"wrote {out}" in capsys.readouterr().out
+        mjcf.build_model(load_spec(out))  # the JSON written compiles
     assert main(["import-mjcf", str(gymnasium_assets() / "hopper.xml"), "-o", str(out)]) == 0
     spec = load_spec(out)
     assert [j.name for j in spec.joints] == ["thigh_joint", "leg_joint", "foot_joint"]
     captured = capsys.readouterr()
-    assert "rootx' (slide)" in captured.err and "wrote" in captured.out
+    assert "rootx' (slide)" in captured.err and "camera 'track'" in captured.err
     not_xml = tmp_path / "notes.txt"
     not_xml.write_text("hello")
     not_mjcf = tmp_path / "other.xml"
