@@ -1,4 +1,4 @@
-"""Folders written by commit d344828 (tests/fixtures/d344828, before issue
+"""Folders written by commit d344828 (tests/fixtures/run_format_v1, before issue
 18's checksums) in a real Blender: Bake, Bake Comparison and Load Example Run
 take them as they are."""
 
@@ -9,7 +9,7 @@ import bpy
 
 from tools.checkout import REPO_ROOT, load_addon
 
-FIXTURES = REPO_ROOT / "tests" / "fixtures" / "d344828"
+FIXTURES = REPO_ROOT / "tests" / "fixtures" / "run_format_v1"
 TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.evolve.trajectory")
 
 

@@ -1,4 +1,4 @@
-"""Folders written by commit d344828 (tests/fixtures/d344828: run.json and
+"""Folders written by commit d344828 (tests/fixtures/run_format_v1: run.json and
 checkpoint.json of format version 1, trajectories of version 2, compare.json
 of version 1, none with a checksum) keep working: they resume, replay, report
 and load as examples, and the next write gives them their checksums.
@@ -28,7 +28,7 @@ from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.sim.mjcf import build_model
 
-FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "d344828"
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "run_format_v1"
 
 
 def copied(name: str, tmp_path: Path) -> Path:
