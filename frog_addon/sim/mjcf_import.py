@@ -57,6 +57,7 @@ from __future__ import annotations
 import dataclasses
 import graphlib
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -181,8 +182,12 @@ def import_mjcf(path, strict: bool = False) -> tuple[FrogSpec, ImportReport]:
         )
     mjcf.route_mujoco_messages()
     try:
-        mj_spec = mujoco.MjSpec.from_file(str(path))
-        model = mj_spec.compile()
+        # MuJoCo's bindings warn in Python (a deprecated attribute, a loose
+        # flex): said in the report, not on stderr
+        with warnings.catch_warnings(record=True) as warned:
+            warnings.simplefilter("always")
+            mj_spec = mujoco.MjSpec.from_file(str(path))
+            model = mj_spec.compile()
     except ValueError as error:
         problems = [f"MuJoCo cannot load it: {_one_line(error)}"]
         problems += [f"composite {label}: this MuJoCo no longer reads <composite> (nor can the"
@@ -190,6 +195,7 @@ def import_mjcf(path, strict: bool = False) -> tuple[FrogSpec, ImportReport]:
                      for label in _composites(path, root)]
         raise MJCFImportError(problems, source) from None
     report = ImportReport(source)
+    report.changed += [f"MuJoCo warned: {_one_line(w.message)}" for w in warned]
     spec = _Reader(model, mj_spec, report, path.stem).read()
     problems = [str(p) for p in errors(validate(spec))]
     if problems:
