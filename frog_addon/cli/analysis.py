@@ -26,7 +26,13 @@ from pathlib import Path
 import numpy as np
 
 from ..model.spec import CONTROL_MODES
-from .main import EXIT_USER_ERROR, UserError, add_model_arguments, spec_from_arguments
+from .main import (
+    EXIT_USER_ERROR,
+    UserError,
+    add_model_arguments,
+    path_argument,
+    spec_from_arguments,
+)
 
 CSV_COLUMNS = (
     "joint", "angle_rad", "muscle", "action", "moment_arm_m", "length_m", "max_pull_n",
@@ -47,8 +53,8 @@ def add_subcommands(commands) -> None:
     parser.add_argument("--mode", choices=CONTROL_MODES,
                         help="control mode (default: the model's); skeleton adds servo caps")
     parser.add_argument("--joint", action="append", help="only this joint (repeatable)")
-    parser.add_argument("--plot", type=Path, help="the figure to write (.png)")
-    parser.add_argument("--csv", type=Path, help="the table to write (.csv)")
+    parser.add_argument("--plot", type=path_argument, help="the figure to write (.png)")
+    parser.add_argument("--csv", type=path_argument, help="the table to write (.csv)")
     parser.set_defaults(handler=_moment_arms)
 
 

@@ -18,10 +18,8 @@ kept); the same command resumes.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from ..evolve.algorithms import ALGORITHMS
-from .main import UserError
+from .main import UserError, path_argument
 
 
 def add_subcommands(commands) -> None:
@@ -35,7 +33,7 @@ def add_subcommands(commands) -> None:
         "Table 2 by default) and write figures, a table and summary.md into --out. "
         "Rerunning the same command resumes unfinished runs.",
     )
-    parser.add_argument("--out", type=Path, required=True, help="the report folder")
+    parser.add_argument("--out", type=path_argument, required=True, help="the report folder")
     parser.add_argument("--seeds", type=int, default=len(defaults.seeds), help="seeds 1..N")
     parser.add_argument("--seed-list", help="comma-separated seeds, instead of --seeds")
     parser.add_argument("--generations", type=int, default=defaults.generations)

@@ -32,8 +32,9 @@ from ..evolve.run import (
     check_new_run_folder,
     read_run_folder,
 )
+from ..model import files
 from ..model.spec import CONTROL_MODES
-from .main import UserError, add_model_arguments, spec_from_arguments
+from .main import UserError, add_model_arguments, path_argument, spec_from_arguments
 
 # `evolve`'s exit status when the run ended but (nearly) every simulation diverged.
 EXIT_UNSTABLE = 3
@@ -48,8 +49,10 @@ def add_subcommands(commands) -> None:
     )
     add_model_arguments(evolve)
     evolve.add_argument("--mode", choices=CONTROL_MODES, help="control mode")
-    evolve.add_argument("--out", type=Path, help="the run folder to create")
-    evolve.add_argument("--resume", type=Path, metavar="RUN", help="continue the run in RUN")
+    evolve.add_argument("--out", type=path_argument, help="the run folder to create")
+    evolve.add_argument(
+        "--resume", type=path_argument, metavar="RUN", help="continue the run in RUN"
+    )
     defaults = RunSettings()
     evolve.add_argument("--generations", type=int, help=f"default {defaults.generations}")
     evolve.add_argument("--seed", type=int, help=f"default {defaults.seed}")
@@ -89,8 +92,8 @@ def add_subcommands(commands) -> None:
         "or an example run (a folder with example.json, e.g. examples/runs/paper-muscle) "
         "into --out, checked against the fitness recorded with it, bit for bit.",
     )
-    replay.add_argument("run", type=Path, help="the run folder or example run folder")
-    replay.add_argument("--out", type=Path, help="where an example run's trajectory goes")
+    replay.add_argument("run", type=path_argument, help="the run folder or example run folder")
+    replay.add_argument("--out", type=path_argument, help="where an example run's trajectory goes")
     replay.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
     replay.set_defaults(handler=_replay)
 
@@ -101,8 +104,10 @@ def add_subcommands(commands) -> None:
         "the fitness recorded for it into --out, a few files that `replay` and Blender's "
         "Load Example Run replay without evolving.",
     )
-    example.add_argument("run", type=Path, help="the finished run folder")
-    example.add_argument("--out", type=Path, required=True, help="the example folder to write")
+    example.add_argument("run", type=path_argument, help="the finished run folder")
+    example.add_argument(
+        "--out", type=path_argument, required=True, help="the example folder to write"
+    )
     example.add_argument("--description", required=True, help="one line: what it shows")
     example.add_argument("--commit", default="", help="the commit the run was made with")
     example.add_argument("--command", default="", help="the command that made the run")
@@ -427,7 +432,8 @@ def _replay(arguments) -> int:
     unstable = run.unstable_message()
     if unstable is not None:
         raise UserError(f"{arguments.run}: nothing worth replaying: {unstable}")
-    _write_replay(run)
+    with files.FolderLock(run.folder, "run"):  # not while another process works on it
+        _write_replay(run)
     return 0
 
 
@@ -438,6 +444,7 @@ def _replay_example(arguments) -> int:
 
     if arguments.out is None:
         raise UserError(f"{arguments.run} is an example run: give --out FOLDER for its replay")
+    _check_replay_folder(arguments.out)
     try:
         example = load_example(arguments.run)
         trajectory = example.replay()
@@ -452,6 +459,41 @@ def _replay_example(arguments) -> int:
         f"{metrics.forward_distance_m:+.3f} m forward"
     )
     return 0
+
+
+def _holds_only_a_trajectory(folder: Path) -> bool:
+    """A folder an example's replay went into before: its trajectory, and no
+    run, example or report whose own trajectory (or files) a replay would replace."""
+    from ..evolve.trajectory import TrajectoryFormatError, read_trajectory_meta
+
+    if any((folder / name).exists() for name in OWNERS_OF_A_TRAJECTORY):
+        return False
+    try:
+        read_trajectory_meta(folder)
+    except TrajectoryFormatError:
+        return False
+    return True
+
+
+# Files that make a folder a run's, an example's or a report's.
+OWNERS_OF_A_TRAJECTORY = ("run.json", "example.json", "compare.json")
+
+
+def _check_replay_folder(out: Path) -> None:
+    folder = out.parent if out.suffix in (".json", ".npz") and not out.is_dir() else out
+    owner = next((name for name in OWNERS_OF_A_TRAJECTORY if (folder / name).exists()), None)
+    if owner is not None:
+        raise UserError(
+            f"{folder}: holds {owner} (a run, an example or a report), whose files an example's "
+            "replay must not replace; give a new or empty folder as --out"
+        )
+    if folder is not out:
+        return
+    try:
+        files.check_output_folder(out, _holds_only_a_trajectory, "the replay",
+                                  "a replayed trajectory's")
+    except files.FileFormatError as error:
+        raise UserError(str(error)) from None
 
 
 def _save_example(arguments) -> int:

@@ -47,6 +47,13 @@ class UserError(Exception):
     """A mistake the person running the command can fix; printed, no traceback."""
 
 
+def path_argument(text: str) -> Path:
+    """An option's path; an empty one (which would mean the current folder) is refused."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path; give a file or folder name")
+    return Path(text)
+
+
 def preset_spec(name: str, mode: str | None = None):
     from ..sim.variants import preset
 
@@ -74,7 +81,7 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
         help="a built-in model: paper (the shipped frog) or paper-v1 (the first model; "
         "docs/model.md)",
     )
-    parser.add_argument("--spec", type=Path, help="a model saved as JSON")
+    parser.add_argument("--spec", type=path_argument, help="a model saved as JSON")
 
 
 def _export(arguments) -> int:
@@ -132,16 +139,20 @@ def build_parser() -> argparse.ArgumentParser:
     export = commands.add_parser("export", help="write a model as MuJoCo MJCF")
     add_model_arguments(export)
     export.add_argument("--mode", choices=CONTROL_MODES, help="control mode")
-    export.add_argument("-o", "--output", type=Path, required=True, help="the .xml to write")
+    export.add_argument(
+        "-o", "--output", type=path_argument, required=True, help="the .xml to write"
+    )
     export.set_defaults(handler=_export)
 
     spec = commands.add_parser("spec", help="write a model as JSON, to edit or import")
     add_model_arguments(spec)
-    spec.add_argument("-o", "--output", type=Path, required=True, help="the .json to write")
+    spec.add_argument(
+        "-o", "--output", type=path_argument, required=True, help="the .json to write"
+    )
     spec.set_defaults(handler=_spec)
 
     check = commands.add_parser("validate", help="list every problem of a model file")
-    check.add_argument("file", type=Path, help="a model saved as JSON")
+    check.add_argument("file", type=path_argument, help="a model saved as JSON")
     check.set_defaults(handler=_validate)
 
     for module_name in COMMAND_MODULES:

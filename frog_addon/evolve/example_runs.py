@@ -111,9 +111,16 @@ class ExampleRun:
 def save_example(run_folder, folder, description: str, source: dict) -> Path:
     """Write the best network of the finished run in `run_folder` as an example
     run into `folder` (made if needed); returns the folder."""
+    check_example_folder(folder)
     run = EvolutionRun.resume(run_folder, nthread=1)
     if run.optimizer.generation == 0 or not math.isfinite(run.best_fitness):
         raise ExampleError(f"{run_folder}: no evaluated network to ship")
+    if run.optimizer.generation < run.settings.generations:
+        raise ExampleError(
+            f"{run_folder}: the run is not finished ({run.optimizer.generation}/"
+            f"{run.settings.generations} generations); finish it first (evolve --resume "
+            f"{run_folder})"
+        )
     return _write_example(
         folder, run.spec, run.settings, run.best_genome, float(run.best_fitness), description,
         {**source, "generation": run.optimizer.generation,
@@ -143,6 +150,7 @@ def _write_example(folder, spec: FrogSpec, settings: RunSettings, genome: np.nda
     from ..sim.mjcf import substeps
 
     folder = Path(folder)
+    check_example_folder(folder)
     folder.mkdir(parents=True, exist_ok=True)
     # The physics step written out, so that a later default cannot change
     # what the example replays to.
@@ -162,6 +170,24 @@ def _write_example(folder, spec: FrogSpec, settings: RunSettings, genome: np.nda
         },
     )
     return folder
+
+
+def _holds_an_example(folder: Path) -> bool:
+    try:
+        document = files.read_json(folder / EXAMPLE_FILE, "an example run")
+    except files.FileFormatError:
+        return False
+    return document.get("format") == EXAMPLE_FORMAT
+
+
+def check_example_folder(folder) -> None:
+    """ExampleError unless `folder` is new, empty or an example run (whose
+    files an example written there replaces): never anyone else's example.json."""
+    try:
+        files.check_output_folder(folder, _holds_an_example, "the example run",
+                                  "an example run of frog_addon")
+    except files.FileFormatError as error:
+        raise ExampleError(str(error)) from None
 
 
 def load_example(folder) -> ExampleRun:

@@ -88,6 +88,13 @@ SPEC_FILE = "spec.json"
 MODEL_FILE = "model.xml"
 CHECKPOINT_FILE = "checkpoint.json"
 MUJOCO_LOG_FILE = "mujoco.log"
+# Fields a version 1 file (before checksums) never has: one that says version 1
+# and has one was turned back by hand, its checksum dropped.
+VERSION_2_FIELDS = {"run": ("sha256", "model_sha256"), "checkpoint": ("sha256",)}
+# The physics substeps per control step that runs recorded only in their
+# model.xml (before run.json carried its SHA-256), by mode: the default of
+# the day. Any other step in such a model.xml is an edit.
+HISTORIC_SUBSTEPS = {"muscle": (7,), "skeleton": ()}
 # A run in which at least this share of all simulations diverged has learned
 # nothing: the model is unstable (see unstable_model_message).
 UNSTABLE_DIVERGED_SHARE = 0.9
@@ -242,18 +249,19 @@ def _read_checked_json(path: Path, kind: str) -> dict:
     }[kind]
     document = read_json(path, what)
     _check_format(path, document, expected_format, kind)
+    newer = [name for name in VERSION_2_FIELDS[kind] if name in document]
+    if document["version"] == 1 and newer:
+        raise RunFolderError(
+            f"{path}: says format version 1 but has {', '.join(newer)}, which only version 2 "
+            f"files have ({what} was edited by hand, its checksum taken out); restore the "
+            "file, or start again"
+        )
     if document["version"] >= 2:
         try:
             document = files.verified(path, document, what)
         except files.FileFormatError as error:
             raise RunFolderError(str(error)) from None
     return document
-
-
-def _folder_contents(folder: Path, limit: int = 5) -> str:
-    names = sorted(p.name + ("/" if p.is_dir() else "") for p in folder.iterdir())
-    more = f" and {len(names) - limit} more" if len(names) > limit else ""
-    return ", ".join(names[:limit]) + more
 
 
 def _never_checkpointed(folder: Path) -> str:
@@ -271,6 +279,11 @@ def _never_checkpointed(folder: Path) -> str:
 def check_new_run_folder(folder) -> None:
     """Refuse (RunFolderError) anything at `folder` but nothing or an empty folder."""
     folder = Path(folder)
+    if folder.is_symlink():
+        raise RunFolderError(
+            f"{folder}: a symbolic link (to {os.readlink(folder)}); give the folder itself, or "
+            "another folder for the run"
+        )
     if (folder / RUN_FILE).exists() and not (folder / CHECKPOINT_FILE).exists():
         raise RunFolderError(_never_checkpointed(folder))
     if (folder / RUN_FILE).exists():
@@ -282,7 +295,7 @@ def check_new_run_folder(folder) -> None:
         raise RunFolderError(f"{folder}: a file, not a folder; choose another folder for the run")
     if folder.is_dir() and any(folder.iterdir()):
         raise RunFolderError(
-            f"{folder}: not empty ({_folder_contents(folder)}) and not a run; choose a new or "
+            f"{folder}: not empty ({files.folder_contents(folder)}) and not a run; choose a new or "
             "empty folder (nothing in it was changed)"
         )
 
@@ -396,6 +409,7 @@ class EvolutionRun:
                     "version": FORMAT_VERSION,
                     "settings": asdict(settings),
                     "spec_sha256": files.sha256_of(building / SPEC_FILE),
+                    "model_sha256": files.sha256_of(building / MODEL_FILE),
                 },
             )
             check_new_run_folder(folder)  # a folder made meanwhile
@@ -427,6 +441,10 @@ class EvolutionRun:
             if document["settings"] != asdict(settings):
                 document["settings"] = asdict(settings)
                 with files.FolderLock(folder, "run"):
+                    if _read_checked_json(folder / CHECKPOINT_FILE, "checkpoint")["version"] < 2:
+                        # never a run.json of version 2 beside a checkpoint of version 1
+                        # (_check_versions): the checkpoint gets its checksum first
+                        run._save_checkpoint()
                     files.write_checked_json(
                         folder / RUN_FILE, {**document, "version": FORMAT_VERSION}
                     )
@@ -711,10 +729,30 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
         spec = load_spec(spec_path)
     except SpecFormatError as error:
         raise RunFolderError(f"{spec_path}: {error}") from None
-    return settings, _with_recorded_substeps(folder, spec, settings.mode)
+    if "model_sha256" in document:
+        _check_model_file(folder, document["model_sha256"])
+        return settings, _with_recorded_substeps(folder, spec, settings.mode)
+    # older runs: model.xml is compared with what the spec builds on resume
+    # (_check_same_model), only a step of the day taken from it
+    return settings, _with_recorded_substeps(folder, spec, settings.mode, historic_only=True)
 
 
-def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str) -> FrogSpec:
+def _check_model_file(folder: Path, recorded_sha256) -> None:
+    path = folder / MODEL_FILE
+    if not path.is_file():
+        raise RunFolderError(
+            f"{path}: missing (the MJCF the run was evolved on); restore it, or start a new run"
+        )
+    if files.sha256_of(path) != recorded_sha256:
+        raise RunFolderError(
+            f"{path}: changed since the run started (its SHA-256 differs from the one "
+            f"{folder / RUN_FILE} records); the run's physics is read from it, so an edit "
+            "would change what the run evolved on: restore it, or start a new run"
+        )
+
+
+def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str,
+                            historic_only: bool = False) -> FrogSpec:
     """`spec` stepped as the run was evolved: a spec that leaves the substeps
     to the mode's default gets those its model.xml records, so that a run
     started before a default changed (the muscle frog's earlier 7 substeps)
@@ -730,6 +768,8 @@ def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str) -> FrogSpec
     substeps = mjcf.recorded_substeps(recorded, spec.environment.control_step_s)
     if substeps is None or substeps == mjcf.substeps(spec, mode):
         return spec
+    if historic_only and substeps not in HISTORIC_SUBSTEPS[mode]:
+        return spec  # an edit of model.xml: _check_same_model names it
     return replace(spec, environment=replace(spec.environment, substeps=substeps))
 
 
@@ -778,6 +818,7 @@ def _read_checkpoint_files(folder: Path) -> tuple[Path, dict, str, dict]:
     if not path.exists() and (folder / RUN_FILE).exists():
         raise RunFolderError(_never_checkpointed(folder))
     document = _read_checked_json(path, "checkpoint")
+    _check_versions(folder, document)
     arrays_name = document.get("arrays")
     if not isinstance(arrays_name, str) or Path(arrays_name).name != arrays_name:
         raise RunFolderError(f"{path}: 'arrays' must name a file in the run folder")
@@ -789,6 +830,22 @@ def _read_checkpoint_files(folder: Path) -> tuple[Path, dict, str, dict]:
     prefix = f"{key}/"
     state_arrays = {k.removeprefix(prefix): v for k, v in arrays.items() if k.startswith(prefix)}
     return path, document, key, state_arrays
+
+
+def _check_versions(folder: Path, checkpoint: dict) -> None:
+    """Refuse a checkpoint of version 1 beside a run.json of version 2: the run
+    was made or continued by a version that writes checksums, so the
+    checkpoint was turned back by hand."""
+    if checkpoint["version"] >= 2 or not (folder / RUN_FILE).is_file():
+        return
+    run = read_json(folder / RUN_FILE, "the run's settings")
+    if run.get("version") == FORMAT_VERSION:
+        raise RunFolderError(
+            f"{folder / CHECKPOINT_FILE}: says format version 1, but {folder / RUN_FILE} is of "
+            f"version {FORMAT_VERSION}, whose runs write checkpoints of version "
+            f"{FORMAT_VERSION} only (edited by hand, its checksum taken out); restore the file, "
+            "or start again"
+        )
 
 
 def _checked_history(path: Path, document: dict, generation: int) -> list[dict]:

@@ -279,6 +279,13 @@ def read_trajectory_meta(path) -> dict:
             f"{json_path}: trajectory version {meta.get('version')!r} is not one of "
             f"{READABLE_VERSIONS}"
         )
+    newer = [name for name in ("sha256", "genome_sha256", "arrays_sha256") if name in meta]
+    if meta["version"] < 3 and newer:
+        raise TrajectoryFormatError(
+            f"{json_path}: says trajectory version {meta['version']} but has "
+            f"{', '.join(newer)}, which only version 3 files have (edited by hand); replay "
+            "the run again"
+        )
     if meta["version"] >= 3:
         try:
             meta = verified(json_path, meta, "a trajectory")

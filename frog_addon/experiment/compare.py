@@ -35,6 +35,7 @@ import json
 import math
 import os
 import platform
+import re
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -111,6 +112,7 @@ class Comparison:
         progress=None,
     ):
         self.folder = Path(folder)
+        check_report_folder(self.folder)  # before anything is set up or shown
         self.settings = settings
         self.command = command
         self.nthread = nthread
@@ -133,6 +135,7 @@ class Comparison:
         """Evolve every unfinished run, rewriting the report after each; with
         `report_only`, evolve nothing: replay finished runs where needed and
         write the report of what is there."""
+        check_report_folder(self.folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         with files.FolderLock(self.folder, "report"):
             files.remove_temporaries(self.folder)
@@ -443,6 +446,29 @@ def _trajectory_is_current(folder: Path) -> bool:
         raise CompareError(str(error)) from None
 
 
+def _is_a_report(folder: Path) -> bool:
+    """A comparison's folder: its compare.json, or (before its first write)
+    nothing but its runs/ of run folders named as a comparison names them."""
+    if (folder / COMPARE_FILE).is_file():
+        return True
+    names = {path.name for path in folder.iterdir() if not files.is_own_leftover(path)}
+    runs = folder / "runs"
+    return names == {"runs"} and runs.is_dir() and not runs.is_symlink() and all(
+        re.fullmatch(r"(skeleton|muscle)-seed\d+", path.name) and path.is_dir()
+        for path in runs.iterdir()
+    )
+
+
+def check_report_folder(folder) -> None:
+    """CompareError unless `folder` is new, empty or a comparison's (it holds a
+    compare.json): a comparison never writes its summary.md, table.csv or
+    figures over anyone else's files."""
+    try:
+        files.check_output_folder(folder, _is_a_report, "the report", "a comparison report")
+    except files.FileFormatError as error:
+        raise CompareError(str(error)) from None
+
+
 def read_compare_file(path: Path) -> dict:
     """compare.json, its format and (from version 2 on) its checksum checked."""
     what = "the comparison's settings and invocations"
@@ -454,6 +480,12 @@ def read_compare_file(path: Path) -> dict:
             raise CompareError(
                 f"{path}: comparison format version {document.get('version')!r} is not one of "
                 f"{READABLE_COMPARE_VERSIONS} (made by another version of frog_addon)"
+            )
+        if document["version"] == 1 and "sha256" in document:
+            raise CompareError(
+                f"{path}: says format version 1 but has a sha256, which only version 2 files "
+                "have (edited by hand); restore the file, or "
+                "choose another --out"
             )
         if document["version"] >= 2:
             document = files.verified(path, document, what)

@@ -23,6 +23,13 @@ Sharp edges:
   ``<folder>/.lock``, which also records the holder's pid and host. The OS
   drops it when the holder dies, so a lock file left by a killed process is
   taken over without asking anyone to delete it.
+- Only regular files are replaced: a symbolic link, a FIFO, a device or a
+  folder where a file is to be written is refused (NotRegularFileError) and
+  left as it is, so that a link in a folder received from elsewhere, or a
+  path like /dev/full, never redirects or replaces anything. The lock file is
+  opened without following a link (O_NOFOLLOW) and must be a regular file.
+  Reading refuses FIFOs and devices too (read_text_file): one would block
+  or never end.
 - Errors of the file system (no space, no permission) are raised as OSError;
   the command line turns them into one ``error:`` line.
 """
@@ -35,6 +42,7 @@ import io
 import json
 import os
 import socket
+import stat
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -49,6 +57,49 @@ class FileFormatError(ValueError):
 
 class FolderBusyError(OSError):
     """Another live process holds the folder's lock; the message names it."""
+
+
+class NotRegularFileError(FileFormatError):
+    """A symbolic link, FIFO, device or folder where a regular file is to be
+    written or read; the message names it and its kind."""
+
+
+def file_kind(mode: int) -> str:
+    """What a file of `mode` (st_mode) is, for a message."""
+    for test, name in (
+        (stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def _not_regular(path: Path, mode: int, advice: str) -> NotRegularFileError:
+    kind = file_kind(mode)
+    if stat.S_ISLNK(mode):
+        try:
+            kind += f" (to {os.readlink(path)})"
+        except OSError:
+            pass
+    return NotRegularFileError(f"{path}: {kind}, not a regular file; {advice}")
+
+
+def check_replaceable(path) -> None:
+    """Refuse (NotRegularFileError) to write `path` unless it is absent or a
+    regular file: never through a link, onto a FIFO, a device or a folder."""
+    path = Path(path)
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+    if not stat.S_ISREG(mode):
+        raise _not_regular(
+            path, mode, "only a regular file is replaced, so nothing was written there: give "
+            "another path")
 
 
 # --- writing ---------------------------------------------------------------------
@@ -73,6 +124,7 @@ def write_with(path, write: Callable[[object], None], binary: bool) -> Path:
     """Write `path` whole or not at all: `write(stream)` fills a temporary file
     (text streams are UTF-8), which then replaces `path` (see the module docstring)."""
     path = Path(path)
+    check_replaceable(path)
     temporary = _temporary_path(path)
     try:
         mode = path.stat().st_mode & 0o7777
@@ -154,6 +206,43 @@ def remove_temporaries(folder) -> list[Path]:
     return removed
 
 
+def is_own_leftover(path: Path) -> bool:
+    """A file the core leaves in a folder it works on (the lock, a killed
+    writer's temporary), which does not make the folder anyone's."""
+    return path.name == LOCK_NAME or (path.name.startswith(".")
+                                      and path.name.endswith(_TEMPORARY_SUFFIX))
+
+
+def folder_contents(folder: Path, limit: int = 5) -> str:
+    """'a, b/, c and 3 more': what `folder` holds, for a message."""
+    names = sorted(p.name + ("/" if p.is_dir() else "") for p in Path(folder).iterdir())
+    more = f" and {len(names) - limit} more" if len(names) > limit else ""
+    return ", ".join(names[:limit]) + more
+
+
+def check_output_folder(folder, is_own: Callable[[Path], bool], what: str, own: str) -> None:
+    """Refuse (FileFormatError) to write `what` into `folder` unless it is new,
+    empty (but for our own lock or temporaries) or, by `is_own(folder)`, one
+    of this kind (`own`, e.g. "a comparison report"): never a folder of
+    anyone else's files, never through a link."""
+    folder = Path(folder)
+    if folder.is_symlink():
+        raise FileFormatError(
+            f"{folder}: a symbolic link (to {os.readlink(folder)}); give the folder itself, or "
+            f"another folder for {what}"
+        )
+    if not folder.exists():
+        return
+    if not folder.is_dir():
+        raise FileFormatError(f"{folder}: a file, not a folder; choose another folder for {what}")
+    if all(is_own_leftover(path) for path in folder.iterdir()) or is_own(folder):
+        return
+    raise FileFormatError(
+        f"{folder}: not empty ({folder_contents(folder)}) and not {own}; choose a new or empty "
+        f"folder for {what} (nothing in it was changed)"
+    )
+
+
 # --- reading ---------------------------------------------------------------------
 
 
@@ -174,7 +263,10 @@ def sha256_of_json(document) -> str:
 
 def write_checked_json(path, document: dict) -> Path:
     """`document` plus a "sha256" of its own content (sha256_of_json), so that
-    a hand edit or a flipped bit is found when it is read back (read_checked_json)."""
+    a hand edit or a flipped bit is found when it is read back (read_checked_json).
+    A "sha256" that `document` still carries (read from an older file) is replaced,
+    never hashed: the file always passes its own check."""
+    document = {key: value for key, value in document.items() if key != "sha256"}
     return write_json(path, {**document, "sha256": sha256_of_json(document)})
 
 
@@ -195,11 +287,36 @@ def verified(path, document: dict, what: str) -> dict:
     return document
 
 
+def read_text_file(path) -> str:
+    """The UTF-8 text of the regular file `path` (a link to one is fine); a
+    FIFO, a device or a folder is refused (NotRegularFileError) without
+    waiting on it, a file too big for memory is an OSError (ENOMEM)."""
+    path = Path(path)
+    # O_NONBLOCK: opening a FIFO with no writer must not wait for one
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        mode = os.fstat(descriptor).st_mode
+        if not stat.S_ISREG(mode):
+            if stat.S_ISDIR(mode):
+                raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+            raise _not_regular(path, mode, "give the path of a file saved on disk")
+        with os.fdopen(descriptor, "rb", closefd=False) as stream:
+            try:
+                data = stream.read()
+            except MemoryError:
+                raise OSError(errno.ENOMEM, "too big to read into memory", str(path)) from None
+    finally:
+        os.close(descriptor)
+    return data.decode("utf-8")
+
+
 def read_json(path, what: str) -> dict:
     """The JSON object in `path`; FileFormatError says what is wrong with which file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text_file(path)
+    except NotRegularFileError as error:
+        raise FileFormatError(f"{error} ({what})") from None
     except FileNotFoundError:
         raise FileFormatError(f"{path}: missing ({what})") from None
     except IsADirectoryError:
@@ -252,7 +369,7 @@ class FolderLock:
         if self._descriptor is not None:
             raise RuntimeError(f"{self.path}: already held by this object")
         while True:
-            descriptor = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+            descriptor = self._open()
             if not _try_lock(descriptor):
                 holder = _read_holder(descriptor)
                 os.close(descriptor)
@@ -267,6 +384,29 @@ class FolderLock:
         os.ftruncate(descriptor, 0)
         os.write(descriptor, f"pid {os.getpid()} on {socket.gethostname()}\n".encode())
         self._descriptor = descriptor
+
+    def _open(self) -> int:
+        """The lock file, opened without following a link and checked to be a
+        regular file: a .lock that is a link (a folder received from
+        elsewhere) must not truncate what it points to."""
+        flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) \
+            | getattr(os, "O_NONBLOCK", 0)
+        try:
+            descriptor = os.open(self.path, flags, 0o666)
+        except OSError as error:
+            if error.errno != errno.ELOOP and not isinstance(error, IsADirectoryError):
+                raise
+            raise _not_regular(self.path, os.lstat(self.path).st_mode, self._advice) from None
+        mode = os.fstat(descriptor).st_mode
+        if not stat.S_ISREG(mode):
+            os.close(descriptor)
+            raise _not_regular(self.path, mode, self._advice)
+        return descriptor
+
+    @property
+    def _advice(self) -> str:
+        return (f"the {self.what}'s lock must be a plain file (a folder copied from elsewhere "
+                f"may carry a link), nothing was changed: remove {self.path} and run again")
 
     def release(self, moved_to=None) -> None:
         """Drop the lock; `moved_to`: the folder has been renamed to it meanwhile."""

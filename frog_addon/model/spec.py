@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from .files import make_parent_folder, write_text
+from .files import NotRegularFileError, make_parent_folder, read_text_file, write_text
 
 SCHEMA_NAME = "frog_addon.spec"
 SCHEMA_VERSION = 1
@@ -373,7 +373,9 @@ def save_spec(spec: FrogSpec, path: str | os.PathLike) -> None:
 def load_spec(path: str | os.PathLike) -> FrogSpec:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text_file(path)
+    except NotRegularFileError as error:
+        raise SpecFormatError([str(error).removeprefix(f"{path}: ")], str(path)) from None
     except OSError as error:
         raise SpecFormatError([f"cannot read the file: {error.strerror}"], str(path)) from None
     except UnicodeDecodeError:

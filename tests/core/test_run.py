@@ -298,6 +298,11 @@ def test_a_checkpoint_from_before_the_other_algorithms_still_resumes(tmp_path, u
     document.pop("sha256")
     document["arrays_sha256"] = hashlib.sha256(arrays_path.read_bytes()).hexdigest()
     (folder / CHECKPOINT_FILE).write_text(json.dumps(document))
+    # and its run.json: of version 1 too, without checksums
+    settings = json.loads((folder / "run.json").read_text())
+    for name in ("sha256", "model_sha256"):
+        settings.pop(name, None)
+    (folder / "run.json").write_text(json.dumps({**settings, "version": 1}))
     resumed = EvolutionRun.resume(folder)
     assert resumed.run().state == "finished"
     assert_same_run(resumed, uninterrupted)
