@@ -91,6 +91,9 @@ def _quat(quaternion):
 
 
 REST_MATRIX_KEY = "frog_rest_matrix"
+# The largest cosine between two axes of a body's world matrix still read as
+# square (single-precision matrices of rotated, scaled objects stay below 1e-5).
+SHEAR_TOLERANCE = 1e-4
 
 
 def rest_matrix(obj) -> mathutils.Matrix:
@@ -247,6 +250,77 @@ def read_environment(settings) -> Environment:
     )
 
 
+def scene_problems(scene, bodies, muscles, eyes, lights):
+    """What the scene shows but a FrogSpec cannot: a body under a parent
+    (only its own transform is baked) or with a sheared matrix (no ellipsoid
+    is what the scene shows), a muscle point that is no point object or is
+    parented to another body than its Body field, a light that moves with a
+    body."""
+    problems = []
+    for obj in bodies:
+        if obj.parent is not None:
+            problems.append(Problem(
+                "body", obj.name, f"it is parented to {obj.parent.name!r}; a body hangs from a"
+                " joint (or a weld), not from a parent: clear its parent (Alt+P, Clear and Keep"
+                " Transformation) and join it with Add Joint or Welded To"))
+        matrix = rest_matrix(obj).to_3x3()
+        columns = [matrix.col[i] for i in range(3)]
+        lengths = [c.length for c in columns]
+        if min(lengths) > 0:
+            skew = max(abs(columns[i].dot(columns[j])) / (lengths[i] * lengths[j])
+                       for i, j in ((0, 1), (0, 2), (1, 2)))
+            if skew > SHEAR_TOLERANCE:
+                problems.append(Problem(
+                    "body", obj.name, f"its world matrix is sheared (its axes {skew:.2g} off"
+                    " square: a rotated body under a non-uniformly scaled parent), so no"
+                    " ellipsoid is what the scene shows; apply the parent's scale (Ctrl+A) or"
+                    " clear the parent (Alt+P, Keep Transformation)"))
+    for muscle in muscles:
+        for index, point in enumerate(muscle_point_objects(muscle)):
+            if point is None or not point.users_scene:
+                continue  # read_muscle reports it
+            if point.frog.role != "POINT":
+                role = point.frog.role.lower() if point.frog.role != "NONE" else "no frog element"
+                problems.append(Problem(
+                    "muscle", muscle.name, f"point {index + 1} ({point.name}) is a {role}, not a"
+                    " muscle point; remove the muscle and add it again through points made with"
+                    " Add Point"))
+                continue
+            parent = parent_body(point)
+            if parent is not None and point.frog.body is not None and parent != point.frog.body:
+                problems.append(Problem(
+                    "muscle", muscle.name, f"point {index + 1} ({point.name}) is parented to"
+                    f" {parent.name!r} but fixed in {point.frog.body.name!r} (its Body), which is"
+                    f" what is simulated; set its Body to {parent.name!r} or parent it back to"
+                    f" {point.frog.body.name!r}"))
+    for eye in eyes:
+        parent = parent_body(eye)
+        if parent is not None and eye.frog.body is not None and parent != eye.frog.body:
+            problems.append(Problem(
+                "eye", eye.name, f"it is parented to {parent.name!r} but fixed in"
+                f" {eye.frog.body.name!r} (its Body), which is what is simulated; set its Body"
+                f" to {parent.name!r} or parent it back"))
+    for light in lights:
+        parent = parent_body(light)
+        if parent is not None:
+            problems.append(Problem(
+                "light", light.name, f"it is parented to body {parent.name!r} and moves with"
+                " the frog in the scene, but the simulated light stays where it is in the"
+                " modelled pose; clear its parent (Alt+P, Keep Transformation)",
+                severity="warning"))
+    return problems
+
+
+def parent_body(obj):
+    """The nearest body among the object's parents, or None."""
+    parent = obj.parent
+    while parent is not None:
+        if parent.frog.role == "BODY":
+            return parent
+        parent = parent.parent
+    return None
+
+
 def read_spec(scene):
     """The scene's frog as a FrogSpec, and the problems only the scene shows
     (the core's `validate` finds the rest)."""
@@ -267,6 +341,8 @@ def read_spec(scene):
                 " keep one",
             )
         )
+    problems += scene_problems(scene, frog_objects(scene, "BODY"), frog_objects(scene, "MUSCLE"),
+                               frog_objects(scene, "EYE"), lights)
     light = LightSource(_vec(rest_matrix(lights[0]).translation, scale)) if lights else None
     head = settings.head
     if head is None:

@@ -67,6 +67,7 @@ class FROG_OT_make_body(bpy.types.Operator):
                 obj.frog.role = "BODY"
                 obj.frog.order = order + index
             obj.display_type = "SOLID"
+            obj.color = core_to_blender.BODY_COLOUR  # what the stage's materials render
         self.report({"INFO"}, f"{len(meshes)} bod{'y' if len(meshes) == 1 else 'ies'}: "
                     + ", ".join(o.name for o in meshes))
         return {"FINISHED"}
@@ -185,6 +186,12 @@ class FROG_OT_add_muscle(bpy.types.Operator):
             self.report(
                 {"ERROR"}, f"Muscle points must be empties (Add Point): {', '.join(not_empty)}"
             )
+            return {"CANCELLED"}
+        other = [f"{p.name} (a {p.frog.role.lower()})" for p in points
+                 if p.frog.role not in ("NONE", "POINT")]
+        if other:
+            self.report({"ERROR"}, f"Not muscle points: {', '.join(other)}; a muscle passes"
+                        " through points made with Add Point")
             return {"CANCELLED"}
         if self.name in bpy.data.objects:
             self.report(

@@ -70,7 +70,11 @@ def _is_body(_self, obj):
 
 
 def _is_point(_self, obj):
-    return obj.type == "EMPTY"
+    return obj.type == "EMPTY" and obj.frog.role in ("NONE", "POINT")
+
+
+def _is_wrap(_self, obj):
+    return obj.type == "EMPTY" and obj.frog.role in ("NONE", "WRAP")
 
 
 def _is_joint(_self, obj):
@@ -94,7 +98,7 @@ class FrogMuscleWrap(bpy.types.PropertyGroup):
     wrap: PointerProperty(
         name="Wrap",
         type=bpy.types.Object,
-        poll=_is_point,
+        poll=_is_wrap,
         description="The wrap object (an empty on the side the muscle passes the cylinder)",
     )
 
