@@ -24,7 +24,8 @@ def problems_about(name):
 
 def validate_listed():
     bpy.ops.frog.validate()
-    return [(p.severity, p.message, p.object_name) for p in bpy.context.window_manager.frog_problems]
+    listed = bpy.context.window_manager.frog_problems
+    return [(p.severity, p.message, p.object_name) for p in listed]
 
 
 def reparent(obj, parent):
