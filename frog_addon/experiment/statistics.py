@@ -4,25 +4,27 @@
     test.u, test.p_two_sided         # U of the first sample, exact two-sided p
 
 The Mann-Whitney U test compares two independent samples by their ranks
-(ties get mid-ranks). Its p-value here is exact: U is computed for every one
-of the C(n + m, n) ways to split the pooled ranks into samples of the sizes
-given (184,756 for 10 and 10), so it holds for small samples and with ties,
-where the normal approximation does not. Two-sided: the share of splits whose
-U is at least as far from its mean n m / 2 as the observed one.
+(ties get mid-ranks). Its p-value here is exact: it counts, of all C(n + m, n)
+ways to split the pooled ranks into samples of the sizes given (184,756 for
+10 and 10, about 1.4e11 for 20 and 20), those whose U is at least as far from
+its mean n m / 2 as the observed one (two-sided), so it holds for small
+samples and with ties, where the normal approximation does not. The splits
+are counted by their rank sums, not listed: twice a mid-rank is an integer,
+and the number of n-subsets with each sum of doubled ranks is built one
+pooled value at a time (a subset-sum count).
 
-Sharp edge: the enumeration grows as C(n + m, n); above `MAX_SPLITS` it is
-refused rather than approximated.
+Sharp edge: the counts are 64-bit integers; samples whose C(n + m, n) exceeds
+`MAX_SPLITS` (about 30 and 30) are refused rather than approximated.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SPLITS = 2_000_000
+MAX_SPLITS = 2**62
 # U's are multiples of 1/2; this absorbs the rounding of mid-rank sums
 TOLERANCE = 1e-9
 
@@ -64,21 +66,32 @@ def mann_whitney_exact(first, second) -> MannWhitney:
         raise ValueError("the samples must be finite numbers")
     splits = math.comb(n + m, n)
     if splits > MAX_SPLITS:
-        raise ValueError(f"{splits} splits of the ranks is too many to enumerate exactly")
+        raise ValueError(f"{splits} splits of the ranks is too many to count exactly")
     ranks = midranks(np.concatenate([first, second]))
     offset = n * (n + 1) / 2
     observed = ranks[:n].sum() - offset
-    chosen = np.fromiter(
-        itertools.chain.from_iterable(itertools.combinations(range(n + m), n)),
-        dtype=np.int64, count=splits * n,
-    ).reshape(splits, n)
-    u_all = ranks[chosen].sum(axis=1) - offset
+    doubled = np.rint(2 * ranks).astype(np.int64)
+    counts = _subset_sum_counts(doubled, n)  # [s]: n-subsets whose doubled ranks sum to s
+    u_all = np.arange(counts.size) / 2 - offset
     centre = n * m / 2
     extreme = np.abs(u_all - centre) >= abs(observed - centre) - TOLERANCE
     return MannWhitney(
         u=float(observed),
         n_first=n,
         n_second=m,
-        p_two_sided=float(extreme.sum() / splits),
+        p_two_sided=int(counts[extreme].sum()) / splits,
         splits=splits,
     )
+
+
+def _subset_sum_counts(values: np.ndarray, size: int) -> np.ndarray:
+    """counts[s]: how many subsets of `size` of the non-negative integers
+    `values` (positions distinct) sum to s, for s = 0 .. values.sum()."""
+    total = int(values.sum())
+    counts = np.zeros((size + 1, total + 1), dtype=np.int64)
+    counts[0, 0] = 1
+    for taken, value in enumerate(values.tolist(), 1):
+        # from the largest subset down, so each value joins a subset once
+        for k in range(min(taken, size), 0, -1):
+            counts[k, value:] += counts[k - 1, : total + 1 - value]
+    return counts[size]

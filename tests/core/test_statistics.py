@@ -1,6 +1,7 @@
 """The exact Mann-Whitney U test against published tables and an
 independent count of the U distribution."""
 
+import itertools
 import math
 from functools import cache
 
@@ -42,7 +43,7 @@ def test_the_published_value_for_five_and_five():
 
 def test_random_samples_match_the_independent_count():
     rng = np.random.default_rng(11)
-    for n, m in ((3, 4), (6, 6), (10, 10), (7, 9)):
+    for n, m in ((3, 4), (6, 6), (10, 10), (7, 9), (20, 20), (20, 13)):
         first, second = rng.normal(size=n), rng.normal(0.5, size=m)
         test = mann_whitney_exact(first, second)
         assert test.p_two_sided == pytest.approx(reference_p(test.u, n, m), rel=1e-12)
@@ -65,4 +66,23 @@ def test_bad_samples_are_refused():
     with pytest.raises(ValueError, match="finite"):
         mann_whitney_exact([np.inf], [1.0])
     with pytest.raises(ValueError, match="too many"):
-        mann_whitney_exact(np.arange(20.0), np.arange(20.0))
+        mann_whitney_exact(np.arange(40.0), np.arange(40.0))
+
+
+def test_tied_samples_match_every_split_listed():
+    # ties (integer step counts repeat): the counted distribution against
+    # the splits listed one by one
+    rng = np.random.default_rng(3)
+    for n, m in ((4, 5), (6, 6), (5, 8)):
+        first, second = rng.integers(0, 4, n), rng.integers(1, 5, m)
+        test = mann_whitney_exact(first, second)
+        pooled = np.concatenate([first, second]).astype(float)
+        ranks = midranks(pooled)
+        centre, offset = n * m / 2, n * (n + 1) / 2
+        observed = ranks[:n].sum() - offset
+        extreme = sum(
+            abs(ranks[list(chosen)].sum() - offset - centre) >= abs(observed - centre) - 1e-9
+            for chosen in itertools.combinations(range(n + m), n)
+        )
+        assert test.u == observed
+        assert test.p_two_sided == extreme / math.comb(n + m, n)
