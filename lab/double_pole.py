@@ -29,8 +29,8 @@ rad, the rest 0. One action: the network's output a in [0, 1] gives the force
 F = (a - 0.5) * 20 N, held for two RK4 steps of tau = 0.01 s. The episode
 fails when |x| > 2.4 m or |theta1| or |theta2| > 0.628329 rad (36 degrees).
 Network inputs: x / 4.8, theta1 / 0.52, theta2 / 0.52 and the bias 0.5
-(NEAT's; ESP 3.0's CartPole.C feeds x / 2.4 and a bias of 1, and adds a cart
-friction of 0.0005 * sign(x') and a 4.0156-degree start: docs/esp.md).
+(NEAT's; ESP 3.0's and CoSyNE 1.1's CartPole.C feed others and start at
+4.0156 degrees: the tasks ESP3 and COSYNE11 below).
 
 The networks are the frog's Elman networks (frog_addon/sim/controller.py:
 sigmoid hidden units and output, ESP's neuron genomes (H, L), L = 4 + H + 1),
@@ -87,7 +87,11 @@ GENERALISATION_NEEDED = 200
 INPUT_SCALE = np.array([1 / 4.8, 1 / 0.52, 1 / 0.52])
 BIAS_INPUT = 0.5
 NETWORK_INPUTS = 4  # x, theta1, theta2, bias
-NETWORKS = ("elman", "fully-recurrent")
+NETWORKS = ("elman", "fully-recurrent", "fully-recurrent-2")
+# Activation passes per action: ESP 3.0's FullyRecurrentNetwork relaxes twice
+# (relax 2), CoSyNE 1.1's once (relax 1); each pass updates every unit from
+# the inputs and the units' values of the pass before.
+PASSES = {"elman": 1, "fully-recurrent": 1, "fully-recurrent-2": 2}
 
 
 @dataclass(frozen=True)
@@ -108,11 +112,19 @@ class Task:
 
 # Stanley's NEAT pole2 code (and Gruau et al.'s task): the default.
 NEAT = Task("neat", (1 / 4.8, 1 / 0.52, 1 / 0.52), BIAS_INPUT, 0.0, 0.0, INITIAL_THETA1)
-# Gomez's ESP 3.0 CartPole.C (and CoSyNE 1.1's, the same file): x / 2.4, a
-# bias of 1, cart friction 0.0005 sgn(x'), |F| >= 1/256 N, and a long pole
-# starting at 4.0156035 "degrees" of its one_degree = 0.0174532 rad.
-ESP3 = Task("esp3", (1 / 2.4, 1 / 0.52, 1 / 0.52), 1.0, 0.0005, 0.0390625, 4.0156035 * 0.0174532)
-TASKS = {task.name: task for task in (NEAT, ESP3)}
+# The two programs' CartPole.C differ. Both: |F| >= 1/256 N and a long pole
+# starting at 4.0156035 "degrees" of their one_degree = 0.0174532 rad.
+ORIGINAL_START = 4.0156035 * 0.0174532
+ORIGINAL_MIN_FORCE = 0.0390625
+# ESP 3.0's: x / 2.4, the angles / 0.628329 (36 degrees), its BIAS of 0.5, no
+# cart friction (its MUC is declared and never used).
+ESP3 = Task("esp3", (1 / 2.4, 1 / 0.628329, 1 / 0.628329), 0.5, 0.0, ORIGINAL_MIN_FORCE,
+            ORIGINAL_START)
+# CoSyNE 1.1's: x / 2.4, the angles / 0.52, a bias of 1 and the cart friction
+# 0.0005 sgn(x').
+COSYNE11 = Task("cosyne11", (1 / 2.4, 1 / 0.52, 1 / 0.52), 1.0, 0.0005, ORIGINAL_MIN_FORCE,
+                ORIGINAL_START)
+TASKS = {task.name: task for task in (NEAT, ESP3, COSYNE11)}
 
 
 def initial_state(n: int, task: Task = NEAT) -> np.ndarray:
@@ -209,8 +221,9 @@ class EpisodePool:
 
     def __init__(self, task: Task = NEAT, network: str = "elman", compiled: bool | None = None):
         """network: "elman" (the frog's, with an output layer: genomes (P, H,
-        4 + H + 1)) or "fully-recurrent" (ESP 3.0's and CoSyNE 1.1's
-        FullyRecurrentNetwork, relax 1: no output layer, the action is hidden
+        4 + H + 1)), "fully-recurrent" (CoSyNE 1.1's FullyRecurrentNetwork,
+        relax 1) or "fully-recurrent-2" (ESP 3.0's, relax 2: two activation
+        passes per action); these have no output layer, the action is hidden
         unit 0's activation; genomes (P, H, 4 + H)). compiled: step with
         lab/double_pole_compiled.py (numba; the same bits, much quicker),
         or with numpy; None: compiled where numba is installed."""
@@ -225,6 +238,7 @@ class EpisodePool:
             self._compiled = double_pole_compiled.step
         self.task = task
         self.network = network
+        self.passes = PASSES[network]
         self._input_scale = np.array(task.input_scale)
         self.n_hidden = 1  # the widest network's hidden units; narrower ones are padded
         self.capacity = 0
@@ -356,14 +370,16 @@ class EpisodePool:
         inputs = network_inputs(state, self.task)
         # hidden = sigmoid(sum_j w_j * value_j), j over the inputs then the
         # hidden units, added one j at a time as ElmanNetworks.step does
-        values = np.concatenate([inputs, self.hidden[:, :n]])
         weights = self.weights[:, :, :n]
-        total = weights[0] * values[0]
-        scratch = np.empty_like(total)
-        for j in range(1, values.shape[0]):
-            np.multiply(weights[j], values[j], out=scratch)
-            total += scratch
-        hidden = portable_math.sigmoid(total)
+        hidden = self.hidden[:, :n]
+        for _ in range(self.passes):
+            values = np.concatenate([inputs, hidden])
+            total = weights[0] * values[0]
+            scratch = np.empty_like(total)
+            for j in range(1, values.shape[0]):
+                np.multiply(weights[j], values[j], out=scratch)
+                total += scratch
+            hidden = portable_math.sigmoid(total)
         self.hidden[:, :n] = hidden
         if self.network == "elman":
             output_weights = self.output_weights[:, :n]
@@ -393,7 +409,8 @@ class EpisodePool:
         self.slot_steps += self._compiled(
             n, self.state, self.hidden, self.weights, self.output_weights, self.steps,
             self.max_steps, self.live, self.recent, self._input_scale, task.bias,
-            task.min_force, task.cart_friction, self.network == "elman", self._ended,
+            task.min_force, task.cart_friction, self.network == "elman", self.passes,
+            self._ended,
         )
         if self._ended[:n].any():
             self._end(np.flatnonzero(self._ended[:n]))

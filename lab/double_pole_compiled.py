@@ -12,7 +12,7 @@ comparisons, abs, rint, ldexp), in the same order, as the numpy step and
 portable_math compute them, element by element; numba leaves floating point
 unfused and unreordered unless fastmath is asked for, which it is not here.
 tests/lab/test_double_pole.py checks the two steps against each other, bit
-for bit, on random networks and starts of both tasks and both networks.
+for bit, on random networks and starts of every task and network.
 
 Differences that change no result: slots whose episode ended are not stepped
 (the numpy step steps their zeroed state too and then ignores it), and the
@@ -167,7 +167,7 @@ def _rk4_step(s, force, cart_friction, k1, k2, k3, k4, scratch):
 @njit(cache=True)
 def step(
     n, state, hidden, weights, output_weights, steps, max_steps, live, recent,
-    input_scale, bias, min_force, cart_friction, elman, ended,
+    input_scale, bias, min_force, cart_friction, elman, passes, ended,
 ):
     """One action of the live slots among the first n, in place; ended[slot]
     is set where an episode ended. Returns the number of live slots stepped."""
@@ -191,12 +191,15 @@ def step(
         values[2] = s[4] * input_scale[2]
         values[3] = bias
         for i in range(n_hidden):
-            values[n_inputs + i] = hidden[i, slot]
-        for i in range(n_hidden):
-            total = weights[0, i, slot] * values[0]
-            for j in range(1, n_inputs + n_hidden):
-                total = total + weights[j, i, slot] * values[j]
-            new_hidden[i] = _sigmoid(total)
+            new_hidden[i] = hidden[i, slot]
+        for _ in range(passes):
+            for i in range(n_hidden):
+                values[n_inputs + i] = new_hidden[i]
+            for i in range(n_hidden):
+                total = weights[0, i, slot] * values[0]
+                for j in range(1, n_inputs + n_hidden):
+                    total = total + weights[j, i, slot] * values[j]
+                new_hidden[i] = _sigmoid(total)
         for i in range(n_hidden):
             hidden[i, slot] = new_hidden[i]
         if elman:

@@ -251,9 +251,10 @@ def test_balance_steps_from_given_starts():
     assert steps[1] == alone(genome[0], 500, starts[:, 1])[0]
 
 
-def test_esp_3s_conventions_against_the_scalar_code():
-    # ESP 3.0's CartPole.C: x'' gets -0.0005 sgn(x'), |F| is at least 1/256 N
-    task = dp.ESP3
+def test_cosyne_11s_conventions_against_the_scalar_code():
+    # CoSyNE 1.1's CartPole.C: x'' gets -0.0005 sgn(x'), |F| is at least 1/256 N,
+    # inputs x / 2.4, theta / 0.52 and a bias of 1
+    task = dp.COSYNE11
     state = np.array([0.3, -0.2, 0.05, 0.1, -0.02, 0.3])
     force = dp.force_from_action(np.array([0.5, 0.501, 0.4999, 1.0]), task)
     np.testing.assert_array_equal(force, [0.0390625, 0.0390625, -0.0390625, 10.0])
@@ -267,6 +268,61 @@ def test_esp_3s_conventions_against_the_scalar_code():
         [0.5, 0.5, -0.25, 1.0],
     )
     assert dp.initial_state(1, task)[2, 0] == pytest.approx(4.0156035 * math.pi / 180, rel=1e-5)
+
+
+def test_esp_3s_conventions():
+    # ESP 3.0's CartPole.C: inputs x / 2.4, theta / 0.628329 and its BIAS 0.5;
+    # the minimum force and the start of CoSyNE's; no cart friction
+    task = dp.ESP3
+    assert task.cart_friction == 0.0
+    force = dp.force_from_action(np.array([0.5, 0.4999, 0.0]), task)
+    np.testing.assert_array_equal(force, [0.0390625, -0.0390625, -10.0])
+    np.testing.assert_allclose(
+        dp.network_inputs(np.array([[1.2, 9.0, 0.3141645, 9.0, -0.628329, 9.0]]).T, task)[:, 0],
+        [0.5, 0.5, -1.0, 0.5], rtol=1e-15,
+    )
+    assert dp.initial_state(1, task)[2, 0] == 4.0156035 * 0.0174532
+
+
+def fully_recurrent_episode(genome, passes, task, max_steps):
+    """FullyRecurrentNetwork::activate (relax = passes) and CartPole::evalNet
+    in plain floats: each pass computes every unit from the inputs and the
+    units of the pass before; the action is unit 0. Actions balanced."""
+    scale, bias = task.input_scale, task.bias
+    state = [0, 0, task.initial_theta1, 0, 0, 0]
+    activation, count = [0.0] * len(genome), 0
+    while count < max_steps:
+        inputs = [state[0] * scale[0], state[2] * scale[1], state[4] * scale[2], bias]
+        for _ in range(passes):
+            values = inputs + activation
+            activation = [
+                1 / (1 + math.exp(-sum(w * v for w, v in zip(row, values, strict=True))))
+                for row in genome
+            ]
+        force = float(dp.force_from_action(np.array([activation[0]]), task)[0])
+        column = np.array(state, dtype=float)[:, None]  # the physics is tested above
+        for _ in range(2):
+            column = dp.rk4_step(column, np.array([force]), task.cart_friction)
+        state = list(column[:, 0])
+        if abs(state[0]) > 2.4 or abs(state[2]) > 0.628329 or abs(state[4]) > 0.628329:
+            break
+        count += 1
+    return count
+
+
+@pytest.mark.parametrize(("task", "network", "passes"),
+                         [(dp.ESP3, "fully-recurrent-2", 2), (dp.COSYNE11, "fully-recurrent", 1)])
+def test_the_originals_networks_relax_as_their_programs_do(task, network, passes):
+    rng = np.random.default_rng(5)
+    genomes = rng.uniform(-1, 1, (12, 5, 4 + 5))
+    steps = dp.balance_steps(genomes, 200, task=task, network=network, compiled=False)
+    assert steps.max() > 10
+    for genome, balanced in zip(genomes, steps, strict=True):
+        assert balanced == fully_recurrent_episode(genome, passes, task, 200)
+    # one pass and two differ: the second pass sees the first's units
+    other = "fully-recurrent" if passes == 2 else "fully-recurrent-2"
+    assert (dp.balance_steps(genomes, 200, task=task, network=other, compiled=False)
+            != steps).any()
 
 
 def test_the_fully_recurrent_network_acts_with_its_first_unit():

@@ -45,8 +45,8 @@ def balancer():
 
 @pytest.mark.parametrize(
     ("task", "network"),
-    [(dp.NEAT, "elman"), (dp.ESP3, "elman"), (dp.NEAT, "fully-recurrent"),
-     (dp.ESP3, "fully-recurrent")],
+    [(dp.NEAT, "elman"), (dp.COSYNE11, "elman"), (dp.NEAT, "fully-recurrent"),
+     (dp.COSYNE11, "fully-recurrent"), (dp.ESP3, "fully-recurrent-2")],
 )
 def test_the_compiled_step_equals_the_numpy_step_bit_for_bit(task, network):
     """Two pools given the same requests at the same steps, one stepped by
