@@ -34,11 +34,32 @@ Table 2's choices with 40 neurons per subpopulation, docs/esp.md), cosyne
 5-hidden-unit Elman network (4 inputs with the bias, sigmoid units and output;
 esp's lesion test adds and removes hidden units).
 
---task esp3 runs ESP 3.0's CartPole.C conventions instead of NEAT's (inputs
-x / 2.4 and a bias of 1, cart friction, a minimum force, a 4.0156-degree
-start: double_pole.ESP3); --network fully-recurrent ESP 3.0's and CoSyNE
-1.1's fully recurrent network (no output layer: hidden unit 0 acts) instead
-of the frog's Elman network. Both are options for the check, not defaults.
+--task esp3 / cosyne11 runs ESP 3.0's / CoSyNE 1.1's CartPole.C conventions
+instead of NEAT's (their input scalings and bias, a minimum force, a
+4.0156-degree start, CoSyNE's cart friction: double_pole.ESP3, COSYNE11);
+--network fully-recurrent CoSyNE 1.1's fully recurrent network (no output
+layer: hidden unit 0 acts; one activation pass per action),
+fully-recurrent-2 ESP 3.0's (two passes), instead of the frog's Elman
+network. These are options for the check, not defaults.
+
+--protocol originals runs ESP and CoSyNE on the original programs' own
+protocol, as their docs run them on double pole balancing without
+velocities (`esp-dpole -z 5 -s N -t3 --nm`, `cosyne-dpole -t 3 --nm -s N`):
+each on its own program's task and network (esp: --task esp3 --network
+fully-recurrent-2; cosyne: --task cosyne11 --network fully-recurrent),
+5 hidden units, its default settings (EspSettings.esp3, CosyneSettings),
+fitness = steps balanced of one episode of at most 100,000 actions from the
+standard start, and the count = the episodes run until the first network
+that balances all 100,000, counted at its own place in its generation; every
+episode counts, and an ESP lesion test counts one episode more than the
+networks it hands out (ESP 3.0 evaluates the unlesioned network once more
+first). The run stops at that network (no generalisation criterion); its
+champion's generalisation test (the 625 starts, 1,000 actions, on the same
+task) is recorded beside, as a separate row. The report prints the original
+programs' figures measured on the same seeds' protocol
+(docs/results/double_pole_originals.jsonl) beside ours, the ratio of the
+medians and an exact two-sided Mann-Whitney test of the counts (a run that
+hit the budget enters at the budget, a lower bound).
 
 Every run (each seed of each algorithm) is a generator that yields the
 episodes it submits and gets their results back as they end; all runs go on
@@ -80,6 +101,7 @@ import numpy as np
 from frog_addon.evolve.cmaes import Cmaes, CmaesSettings
 from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
 from frog_addon.evolve.esp import Esp, EspSettings
+from frog_addon.experiment.statistics import mann_whitney_exact
 from lab import double_pole as dp
 
 N_HIDDEN = 5
@@ -273,6 +295,44 @@ def _steps_run(optimizer, budget: int, episodes: _Episodes):
     return first_balancer, None
 
 
+# --protocol originals: each algorithm on its original program's task and
+# network (double_pole.ESP3 / COSYNE11), and where the program's figures are.
+ORIGINAL_SETUPS = {
+    "esp": ("esp3", "fully-recurrent-2"),
+    "cosyne": ("cosyne11", "fully-recurrent"),
+}
+ORIGINAL_PROGRAMS = {"esp": "ESP 3.0", "cosyne": "CoSyNE 1.1"}
+ORIGINALS_FILE = Path(__file__).resolve().parents[1] / "docs/results/double_pole_originals.jsonl"
+TARGET_MEDIAN_RATIO = 1.25
+
+
+def original_run(algorithm: str, seed: int, budget: int, optimizer=None):
+    """One seed on the original programs' protocol (module docstring), as a
+    generator of the episodes it needs; returns (episodes to the first
+    100,000-step network or None where the budget ran out first, of the 625
+    generalisation starts its champion holds or None)."""
+    if optimizer is None:
+        network = ORIGINAL_SETUPS[algorithm][1]
+        length = dp.NETWORK_INPUTS + N_HIDDEN + (1 if network == "elman" else 0)
+        optimizer = ALGORITHMS[algorithm](seed, length)
+    episodes = _Episodes()
+    count = 0
+    while count < budget:
+        generation = optimizer.ask()
+        genomes = generation.genomes
+        if isinstance(optimizer, Esp) and generation.neuron_indices is None:
+            count += 1  # a lesion test: ESP 3.0 runs the unlesioned network first
+        steps, _ = yield from episodes.wait(episodes.submit((genomes, dp.SOLVED_STEPS, None)))
+        solved = np.flatnonzero(steps >= dp.SOLVED_STEPS)
+        if solved.size:
+            champion = genomes[int(solved[0])]
+            starts, _ = yield from episodes.wait(episodes.submit(generalisation(champion)))
+            return count + int(solved[0]) + 1, int((starts >= dp.GENERALISATION_STEPS).sum())
+        count += len(genomes)
+        optimizer.tell(dp.balance_cost(steps))
+    return None, None
+
+
 def run_together(runs: dict, on_result=None, **pool_options) -> dict:
     """Drive the generators `runs` ({key: seed_run(...)}) over one pool
     (pool_options: EpisodePool's task and network) until each returns;
@@ -330,7 +390,9 @@ def read_results(path: Path, settings: dict) -> dict:
             entry = json.loads(line)
             key = (entry["algorithm"], int(entry["seed"]))
             counts = (entry["to_100000_steps"], entry["to_generalising"])
-            same = all(entry[name] == value for name, value in settings.items())
+            same = entry.get("protocol") is None and all(  # not an originals-protocol line
+                entry.get(name) == value for name, value in settings.items()
+            )
         except (ValueError, KeyError, TypeError) as error:
             raise SystemExit(
                 f"error: {path} line {number} is not a result line of this bench ({error}); "
@@ -367,7 +429,13 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=50)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument(
-        "--algorithms", default="esp,cosyne,cmaes", help=f"comma-separated, of {list(ALGORITHMS)}"
+        "--algorithms", help=f"comma-separated, of {list(ALGORITHMS)} (default esp,cosyne,cmaes; "
+        "esp,cosyne with --protocol originals)",
+    )
+    parser.add_argument(
+        "--protocol", choices=("published", "originals"), default="published",
+        help="published: the literature's criteria (default); originals: the original "
+        "programs' own (their task and network, steps fitness, stop at 100,000 steps)",
     )
     parser.add_argument("--fitness", choices=("damping", "steps"), default="damping")
     parser.add_argument("--budget", type=int, default=100_000, help="evaluations per seed")
@@ -390,10 +458,16 @@ def main() -> None:
     args = parser.parse_args()
     if args.report_only and args.results is None:
         parser.error("--report-only reports a --results file; give --results FILE")
-    algorithms = args.algorithms.split(",")
-    unknown = sorted(set(algorithms) - set(ALGORITHMS))
+    originals = args.protocol == "originals"
+    known = ORIGINAL_SETUPS if originals else ALGORITHMS
+    algorithms = (args.algorithms or ("esp,cosyne" if originals else "esp,cosyne,cmaes")).split(",")
+    unknown = sorted(set(algorithms) - set(known))
     if unknown:
-        parser.error(f"unknown algorithms {unknown}; choose from {list(ALGORITHMS)}")
+        parser.error(f"unknown algorithms {unknown} for --protocol {args.protocol}; "
+                     f"choose from {list(known)}")
+    if originals:
+        main_originals(args, algorithms)
+        return
 
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     print(
@@ -459,6 +533,135 @@ def report_finished(algorithms: list[str], seeds: range, results: dict) -> None:
         print(f"  to 100,000 steps:        {summary(balancers, len(finished))}")
         print(f"  to a generalising one:   {summary(generalisers, len(finished))}")
         print(f"  published (generalising): {PUBLISHED[algorithm]}, {PUBLISHED_SOURCE}")
+
+
+def original_settings(algorithm: str, budget: int) -> dict:
+    task, network = ORIGINAL_SETUPS[algorithm]
+    return {"protocol": "originals", "budget": budget, "fitness": "steps", "task": task,
+            "network": network}
+
+
+def read_original_results(path: Path, budget: int) -> dict:
+    """{(algorithm, seed): (episodes to 100,000 steps or None, the champion's
+    generalisation starts held or None)} of the originals-protocol lines of
+    `path` with this budget."""
+    results = {}
+    if not path.exists():
+        return results
+    for number, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            entry = json.loads(line)
+            algorithm = entry["algorithm"]
+            if entry.get("protocol") != "originals" or algorithm not in ORIGINAL_SETUPS:
+                continue
+            if any(entry.get(name) != value
+                   for name, value in original_settings(algorithm, budget).items()):
+                continue
+            results[algorithm, int(entry["seed"])] = (
+                entry["to_100000_steps"], entry["champion_generalisation"])
+        except (ValueError, KeyError, TypeError) as error:
+            raise SystemExit(
+                f"error: {path} line {number} is not a result line of this bench ({error}); "
+                "give another --results file"
+            ) from None
+    return results
+
+
+def read_programs(path: Path = ORIGINALS_FILE) -> dict:
+    """{algorithm: [evaluations to solve per seed, None where unsolved]} of the
+    original programs' runs (docs/results/double_pole_originals.jsonl)."""
+    programs: dict[str, list] = {}
+    for line in path.read_text().splitlines():
+        if line.strip():
+            entry = json.loads(line)
+            programs.setdefault(entry["algorithm"], []).append(
+                entry["evaluations"] if entry["solved"] else None)
+    return programs
+
+
+def spread(counts: list[int | None], seeds: int) -> str:
+    found = [count for count in counts if count is not None]
+    if not found:
+        return f"success 0/{seeds}"
+    return (f"success {len(found)}/{seeds}, mean {statistics.mean(found):,.0f}, "
+            f"median {statistics.median(found):,.0f} (min {min(found):,}, max {max(found):,})")
+
+
+def report_originals(algorithms: list[str], seeds: range, results: dict, budget: int) -> None:
+    """The original programs' figures and ours side by side, per algorithm."""
+    programs = read_programs()
+    for algorithm in algorithms:
+        task, network = ORIGINAL_SETUPS[algorithm]
+        theirs = programs.get(algorithm, [])
+        finished = [seed for seed in seeds if (algorithm, seed) in results]
+        ours = [results[algorithm, seed][0] for seed in finished]
+        print(f"\n{algorithm}: {ORIGINAL_PROGRAMS[algorithm]}'s protocol ({task} task, {network} "
+              f"network of {N_HIDDEN} units); episodes to the first 100,000-step network")
+        print(f"  {ORIGINAL_PROGRAMS[algorithm]} (the program): {spread(theirs, len(theirs))}")
+        note = ("" if len(finished) == len(seeds)
+                else f" ({len(finished)} of {len(seeds)} seeds finished)")
+        print(f"  ours{note}: {spread(ours, len(finished))}")
+        found = [count for count in ours if count is not None]
+        solved = [count for count in theirs if count is not None]
+        if found and solved:
+            ratio = statistics.median(found) / statistics.median(solved)
+            met = ratio <= TARGET_MEDIAN_RATIO and len(found) == len(ours)
+            verdict = "met" if met else "NOT met"
+            # an unsolved run enters at the budget: a lower bound of its count
+            test = mann_whitney_exact([budget if c is None else c for c in ours],
+                                      [budget if c is None else c for c in theirs])
+            print(f"  median ours / program: {ratio:.2f} (target <= {TARGET_MEDIAN_RATIO}: "
+                  f"{verdict}); exact two-sided Mann-Whitney p = {test.p_two_sided:.3g} "
+                  f"(U = {test.u:g} of {test.n_first} x {test.n_second})")
+        held = [results[algorithm, seed][1] for seed in finished if results[algorithm, seed][0]]
+        if held:
+            generalising = sum(h >= dp.GENERALISATION_NEEDED for h in held)
+            print(f"  a separate row, our champions' generalisation test (625 starts, 1,000 "
+                  f"actions): >= {dp.GENERALISATION_NEEDED} held in {generalising} of "
+                  f"{len(held)}; median held {statistics.median(held):.0f}")
+
+
+def main_originals(args, algorithms: list[str]) -> None:
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    print(
+        f"double pole without velocities, the original programs' protocol, "
+        f"seeds {seeds.start}..{seeds.stop - 1}, budget {args.budget:,} episodes per seed, "
+        + (f"runs of {args.results} only" if args.report_only
+           else f"{os.cpu_count()} cores, one pool per algorithm"),
+        flush=True,
+    )
+    done = read_original_results(args.results, args.budget) if args.results else {}
+    wanted = [(algorithm, seed) for algorithm in algorithms for seed in seeds]
+    if done:
+        print(f"{args.results}: {sum(key in done for key in wanted)} of these runs already done",
+              flush=True)
+    results = {key: done[key] for key in wanted if key in done}
+    if not args.report_only:
+        started = time.process_time()
+
+        def report(key, value):
+            if args.results:
+                entry = {"algorithm": key[0], "seed": key[1],
+                         **original_settings(key[0], args.budget),
+                         "to_100000_steps": value[0], "to_generalising": None,
+                         "champion_generalisation": value[1]}
+                with args.results.open("a") as file:
+                    file.write(json.dumps(entry) + "\n")
+                    file.flush()
+                    os.fsync(file.fileno())
+            print(f"{key[0]:7s} seed {key[1]:3d}: 100,000 steps after {value[0]} episodes, "
+                  f"champion holds {value[1]} of 625 starts "
+                  f"(done at {time.process_time() - started:.0f} CPU s)", flush=True)
+
+        for algorithm in algorithms:
+            task, network = ORIGINAL_SETUPS[algorithm]
+            runs = {key: original_run(*key, args.budget) for key in wanted
+                    if key[0] == algorithm and key not in done}
+            if runs:
+                results.update(run_together(runs, report, task=dp.TASKS[task], network=network))
+    report_originals(algorithms, seeds, results, args.budget)
 
 
 if __name__ == "__main__":

@@ -44,9 +44,13 @@ Sharp edges:
 - balance_steps() counts the actions after which the system is still inside
   the bounds, so a network that fails on its first action scores 0 and a
   solver scores max_steps. (NEAT's loop also counts the failing action; the
-  difference is one step and never changes which network is better.)
+  difference is one step and never changes which network is better; ESP
+  3.0's and CoSyNE 1.1's loops count it too.)
 - The fitness of the task is steps balanced, to be *maximised*; ESP here
-  minimises, so balance_cost() = max_steps - steps.
+  minimises, so balance_cost() = -steps: cost = -fitness, the one shift under
+  which ESP's lesion test on costs (remove a unit if the lesioned cost is at
+  most c + 0.2 |c|) is ESP 3.0's on fitness (lesioned >= 0.8 of the fitness);
+  max_steps - steps would let every unit go.
 - A slot whose episode ended is zeroed (state and weights): it then stays at
   the upright rest, exactly, until a new network takes it, so the pool's
   angles stay small and the sines need no argument reduction
@@ -528,6 +532,6 @@ def generalisation_successes(genome: np.ndarray) -> int:
     return generalisation_count(pool.run(submit_generalisation(pool, genome))[0])
 
 
-def balance_cost(steps: np.ndarray, max_steps: int = SOLVED_STEPS) -> np.ndarray:
-    """ESP's cost of a balancing result: max_steps - steps (0 = solved)."""
-    return (max_steps - np.asarray(steps)).astype(np.float64)
+def balance_cost(steps: np.ndarray) -> np.ndarray:
+    """The optimisers' cost of a balancing result: -steps (module docstring)."""
+    return -np.asarray(steps, dtype=np.float64)

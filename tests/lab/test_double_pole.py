@@ -3,6 +3,7 @@ the episode pool against ElmanNetworks stepped one network at a time."""
 
 import json
 import math
+import statistics
 import sys
 
 import numpy as np
@@ -133,8 +134,8 @@ def test_balance_steps_equal_an_independent_episode_loop():
     assert 0 < steps[0] < 100  # falling from 0.07 rad takes about a second
 
 
-def test_cost_is_steps_to_go():
-    np.testing.assert_array_equal(dp.balance_cost(np.array([0, 10, 100_000])), [100_000, 99_990, 0])
+def test_cost_is_minus_the_steps():
+    np.testing.assert_array_equal(dp.balance_cost(np.array([0, 10, 100_000])), [0, -10, -100_000])
 
 
 def test_network_shape_is_checked():
@@ -472,3 +473,94 @@ def test_a_results_file_keeps_finished_runs_and_a_rerun_skips_them(
     results.write_text(results.read_text() + "not json\n")
     with pytest.raises(SystemExit, match="line 5 is not a result line"):
         bench_main("--seeds", "1")
+
+
+def originals_protocol_plainly(optimizer, task, network, budget):
+    """The original programs' protocol written plainly: one episode of at most
+    SOLVED_STEPS per network, fitness = steps, stop at the first network that
+    balances them all, counted at its place; an ESP lesion test counts the
+    unlesioned network's episode too. (count or None, lesion tests seen)."""
+    from frog_addon.evolve.esp import Esp
+
+    count = lesions = 0
+    while count < budget:
+        generation = optimizer.ask()
+        if isinstance(optimizer, Esp) and generation.neuron_indices is None:
+            count, lesions = count + 1, lesions + 1
+        steps = dp.balance_steps(generation.genomes, dp.SOLVED_STEPS, task=task, network=network)
+        solved = np.flatnonzero(steps >= dp.SOLVED_STEPS)
+        if solved.size:
+            return count + int(solved[0]) + 1, lesions
+        count += len(generation.genomes)
+        optimizer.tell(dp.balance_cost(steps))
+    return None, lesions
+
+
+def test_the_originals_protocol_counts_every_episode_to_the_first_solver(monkeypatch):
+    from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
+    from frog_addon.evolve.esp import Esp, EspSettings
+    from lab import bench_double_pole as bench
+
+    monkeypatch.setattr(dp, "SOLVED_STEPS", 200)  # short, so that small runs solve it
+    assert bench.ORIGINAL_SETUPS == {"esp": ("esp3", "fully-recurrent-2"),
+                                     "cosyne": ("cosyne11", "fully-recurrent")}
+    made = {
+        ("esp", 1): lambda: Esp(EspSettings.esp3(3, 7, 4, subpop_size=8,
+                                                 stagnation_generations=2), 1),
+        ("esp", 0): lambda: Esp(EspSettings.esp3(3, 7, 4, subpop_size=8,
+                                                 stagnation_generations=2), 0),
+        ("cosyne", 3): lambda: Cosyne(CosyneSettings(3, 7, population_size=8), seed=3),
+    }
+    budget = {("esp", 1): 5000, ("esp", 0): 1000, ("cosyne", 3): 5000}
+    results = {}
+    for key, make in made.items():
+        task, network = bench.ORIGINAL_SETUPS[key[0]]
+        runs = {key: bench.original_run(*key, budget[key], optimizer=make())}
+        results.update(bench.run_together(runs, task=dp.TASKS[task], network=network))
+    expected = {}
+    for key, make in made.items():
+        task, network = bench.ORIGINAL_SETUPS[key[0]]
+        expected[key] = originals_protocol_plainly(make(), dp.TASKS[task], network, budget[key])
+    assert {key: value[0] for key, value in results.items()} == {
+        key: value[0] for key, value in expected.items()}
+    # the check can tell: a solver found after a lesion test (counted one
+    # episode more), a run out of budget, a CoSyNE solver
+    assert expected[("esp", 1)] == (1057, 1) and expected[("esp", 0)][0] is None
+    assert expected[("cosyne", 3)][0] is not None
+    # the solver's generalisation test is recorded beside; none for a run out of budget
+    assert 0 <= results[("esp", 1)][1] <= 625 and results[("esp", 0)][1] is None
+
+
+def test_the_originals_report_sets_ours_beside_the_programs(tmp_path, monkeypatch, capsys):
+    from frog_addon.experiment.statistics import mann_whitney_exact
+    from lab import bench_double_pole as bench
+
+    programs = bench.read_programs()
+    assert {name: len(counts) for name, counts in programs.items()} == {"esp": 20, "cosyne": 20}
+    results = tmp_path / "results.jsonl"
+    ours = [2000 + 100 * seed for seed in range(1, 6)]  # seeds 1-5 of cosyne; seed 6 unsolved
+    lines = [{"algorithm": "cosyne", "seed": seed, **bench.original_settings("cosyne", 9000),
+              "to_100000_steps": count, "to_generalising": None, "champion_generalisation": held}
+             for seed, count, held in zip(range(1, 7), ours + [None], [250, 10, 20, 30, 40, None],
+                                          strict=True)]
+    # a line of the published protocol in the same file is not one of these runs
+    lines.append({"algorithm": "cosyne", "seed": 7, "budget": 9000, "fitness": "steps",
+                  "task": "cosyne11", "network": "fully-recurrent", "to_100000_steps": 1,
+                  "to_generalising": None})
+    results.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    monkeypatch.setattr(sys, "argv", [
+        "bench_double_pole", "--protocol", "originals", "--algorithms", "cosyne", "--budget",
+        "9000", "--first-seed", "1", "--seeds", "8", "--results", str(results), "--report-only"])
+    bench.main()
+    out = capsys.readouterr().out
+    assert "CoSyNE 1.1 (the program): success 20/20, mean 3,231, median 2,828" in out
+    assert "ours (6 of 8 seeds finished): success 5/6, mean 2,300, median 2,300" in out
+    ratio = 2300 / statistics.median(programs["cosyne"])
+    assert f"median ours / program: {ratio:.2f} (target <= 1.25: NOT met)" in out  # one unsolved
+    expected = mann_whitney_exact(ours + [9000], programs["cosyne"])
+    assert f"p = {expected.p_two_sided:.3g}" in out
+    assert ">= 200 held in 1 of 5" in out
+    with pytest.raises(SystemExit):  # cmaes has no original program here
+        monkeypatch.setattr(sys, "argv", ["bench_double_pole", "--protocol", "originals",
+                                          "--algorithms", "cmaes"])
+        bench.main()
