@@ -17,6 +17,7 @@ import os
 import bpy
 import mathutils
 
+from ..frog_addon.evolve.esp import MIN_SUBPOP_SIZE
 from ..frog_addon.evolve.run import RunSettings
 from ..frog_addon.model.geometry import canonical_quat
 from ..frog_addon.model.spec import (
@@ -55,6 +56,40 @@ def run_settings(scene) -> RunSettings:
         trials_per_neuron=evolution.trials_per_neuron,
         stagnation_generations=evolution.stagnation,
     )
+
+
+# The scene's settings outside the model, each with the smallest value the
+# engine takes: (attribute, its label in the panel, the smallest value).
+SETTING_MINIMA = (
+    ("generations", "Generations", 1),
+    ("subpop_size", "Neurons per Subpopulation", MIN_SUBPOP_SIZE),
+    ("trials_per_neuron", "Trials per Neuron", 1),
+    ("hidden_units", "Hidden Units", 1),
+    ("stagnation", "Burst After", 1),
+    ("seed", "Seed", 0),
+    ("threads", "Threads", 0),
+    ("preview_every", "Preview Every", 0),
+)
+
+
+def settings_problems(scene) -> list[Problem]:
+    """The scene's evolution settings that the engine would refuse, in the
+    panel's words (the fields never clamp: Validate and Evolve name them)."""
+    evolution = scene.frog_jump.evolution
+    problems = []
+    for attribute, label, smallest in SETTING_MINIMA:
+        if attribute == "subpop_size" and evolution.algorithm != "esp":
+            continue
+        value = getattr(evolution, attribute)
+        if value < smallest:
+            problems.append(Problem("evolution", "", f"{label} is {value}; make it at least"
+                                    f" {smallest} (Evolution panel)"))
+    if not problems:
+        try:
+            run_settings(scene)
+        except ValueError as error:
+            problems.append(Problem("evolution", "", f"{error} (Evolution panel)"))
+    return problems
 
 
 def existing_folder(path: str) -> str | None:
@@ -242,7 +277,7 @@ def read_environment(settings) -> Environment:
     return Environment(
         gravity_m_s2=env.gravity,
         friction=env.friction,
-        control_step_s=1.0 / env.control_rate,
+        control_step_s=1.0 / env.control_rate if env.control_rate > 0 else math.nan,
         episode_steps=env.episode_steps,
         substeps=env.substeps or None,
         light_distance_m=env.light_distance,
@@ -341,6 +376,9 @@ def read_spec(scene):
                 " keep one",
             )
         )
+    rate = settings.environment.control_rate
+    if not rate > 0:
+        problems.append(Problem("environment", "", f"Control Rate is {rate:g} Hz; make it > 0"))
     problems += scene_problems(scene, frog_objects(scene, "BODY"), frog_objects(scene, "MUSCLE"),
                                frog_objects(scene, "EYE"), lights)
     light = LightSource(_vec(rest_matrix(lights[0]).translation, scale)) if lights else None

@@ -504,6 +504,7 @@ class FROG_OT_validate(bpy.types.Operator):
 
     def execute(self, context):
         _, problems = scene_problems(context.scene)
+        problems += blender_to_core.settings_problems(context.scene)
         show_problems(context, problems)
         if errors(problems):
             self.report({"WARNING"}, f"{len(problems)} problem(s): {first_lines(problems)}")

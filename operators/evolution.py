@@ -16,7 +16,7 @@ from bpy.props import BoolProperty, StringProperty
 
 from ..adapters import blender_to_core
 from . import session as sessions
-from .problems import mujoco_missing, valid_spec
+from .problems import first_lines, mujoco_missing, valid_spec
 from .session import SESSIONS
 
 
@@ -59,6 +59,10 @@ class FROG_OT_evolve_start(bpy.types.Operator):
                 run = EvolutionRun.resume(folder, evolution.generations,
                                           nthread=evolution.threads, backend=backend)
             else:
+                refused = blender_to_core.settings_problems(context.scene)
+                if refused:
+                    self.report({"ERROR"}, f"Fix the settings first: {first_lines(refused)}")
+                    return {"CANCELLED"}
                 spec = valid_spec(self, context)
                 if spec is None:
                     return {"CANCELLED"}

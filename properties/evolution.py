@@ -39,27 +39,27 @@ class FrogEvolutionSettings(bpy.types.PropertyGroup):
         default="local",
         description="Where the networks are simulated",
     )
-    generations: IntProperty(name="Generations", default=DEFAULTS.generations, min=1,
+    generations: IntProperty(name="Generations", default=DEFAULTS.generations, soft_min=1,
                              description="Generations to evolve (the paper: 100)")
     subpop_size: IntProperty(name="Neurons per Subpopulation", default=DEFAULTS.subpop_size,
-                             min=MIN_SUBPOP_SIZE,
+                             soft_min=MIN_SUBPOP_SIZE,
                              description="Neurons in each hidden unit's subpopulation (paper: 10)")
     trials_per_neuron: IntProperty(
-        name="Trials per Neuron", default=DEFAULTS.trials_per_neuron, min=1,
+        name="Trials per Neuron", default=DEFAULTS.trials_per_neuron, soft_min=1,
         description="Networks each neuron takes part in on average per generation (paper: 10)",
     )
-    hidden_units: IntProperty(name="Hidden Units", default=DEFAULTS.n_hidden, min=1,
+    hidden_units: IntProperty(name="Hidden Units", default=DEFAULTS.n_hidden, soft_min=1,
                               description="Hidden (recurrent) units of the network (paper: 20)")
     stagnation: IntProperty(
-        name="Burst After", default=DEFAULTS.stagnation_generations, min=1,
+        name="Burst After", default=DEFAULTS.stagnation_generations, soft_min=1,
         description="Generations without improvement before a burst mutation (paper: 5)",
     )
-    seed: IntProperty(name="Seed", default=DEFAULTS.seed, min=0,
+    seed: IntProperty(name="Seed", default=DEFAULTS.seed, soft_min=0,
                       description="Random seed: the same seed gives the same run")
-    threads: IntProperty(name="Threads", default=0, min=0,
+    threads: IntProperty(name="Threads", default=0, soft_min=0,
                          description="Simulation threads; 0 = all cores (never changes results)")
     preview_every: IntProperty(
-        name="Preview Every", default=10, min=0,
+        name="Preview Every", default=10, soft_min=0,
         description="Replay and bake the best frog so far every this many generations"
         " (0: only at the end)",
     )

@@ -70,3 +70,23 @@ def test_refusals_say_what_to_do_in_blender(addon, tmp_path):
     scene.frog_jump.evolution.run_folder = str(folder)
     message = refusal(lambda: bpy.ops.frog.bake())
     assert f"{folder} is missing" in message and "evolve first" not in message
+
+
+def test_fields_keep_what_is_typed_and_validate_names_the_problem(addon, tmp_path):
+    scene = tiny_frog(tmp_path)
+    evolution = scene.frog_jump.evolution
+    environment = scene.frog_jump.environment
+    evolution.subpop_size = 2
+    environment.friction = -1.0
+    environment.control_rate = 0.0
+    assert (evolution.subpop_size, environment.friction, environment.control_rate) == (2, -1, 0)
+    assert bpy.ops.frog.validate() == {"FINISHED"}
+    listed = [p.message for p in bpy.context.window_manager.frog_problems]
+    assert any("Neurons per Subpopulation is 2; make it at least 4" in m for m in listed)
+    assert any("friction -1" in m and "make it > 0" in m for m in listed)
+    assert any("Control Rate is 0 Hz; make it > 0" in m for m in listed)
+    message = refusal(lambda: bpy.ops.frog.evolve_start(name="small"))
+    assert "Neurons per Subpopulation is 2" in message
+    # Blender's own Unit Scale clamps (docs/blender.md says so): never to 0
+    scene.unit_settings.scale_length = 0.0
+    assert scene.unit_settings.scale_length > 0
