@@ -153,8 +153,13 @@ def test_the_evolution_settings_offer_only_what_the_engine_accepts(addon):
     evolution = scene.frog_jump.evolution
     defaults = run_module.RunSettings()
     assert addon.adapters.blender_to_core.run_settings(scene) == defaults
-    evolution.subpop_size = 2  # ESP breeds no fewer than 4: the property stops there
-    assert evolution.subpop_size == esp_module.MIN_SUBPOP_SIZE == 4
+    # ESP breeds no fewer than 4: the field keeps 2 and Validate names it
+    evolution.subpop_size = 2
+    assert evolution.subpop_size == 2 and esp_module.MIN_SUBPOP_SIZE == 4
+    (problem,) = addon.adapters.blender_to_core.settings_problems(scene)
+    assert "Neurons per Subpopulation is 2; make it at least 4" in problem.message
+    evolution.subpop_size = 4
+    assert addon.adapters.blender_to_core.settings_problems(scene) == []
     assert addon.adapters.blender_to_core.run_settings(scene) == dataclasses.replace(
         defaults, subpop_size=4
     )
