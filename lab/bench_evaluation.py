@@ -43,7 +43,7 @@ NETWORKS = 100  # Table 2: trials_per_neuron * subpop_size = 10 * 10
 
 def recorded_controls(evaluator: BatchEvaluator, genomes: np.ndarray) -> np.ndarray:
     """The controls the networks apply at each control step, (steps, N, nu)."""
-    batch = evaluator._batch_for(len(genomes))
+    batch = evaluator.batch_for(len(genomes))
     ctrl = batch.bind("ctrl")
     steps = evaluator.layout.episode_steps
     record = np.zeros((steps, len(genomes), evaluator.model.nu))

@@ -84,7 +84,7 @@ def instrument(run: EvolutionRun, clock: Clock, genomes_seen: list) -> None:
     optimizer.ask = clock.wrap("ask", optimizer.ask)
     optimizer.tell = clock.wrap("tell", optimizer.tell)
     run._save_checkpoint = clock.wrap("checkpoint", run._save_checkpoint)
-    make_batch = evaluator._batch_for
+    make_batch = evaluator.batch_for
 
     def batch_for(nsim: int):
         batch = make_batch(nsim)
@@ -94,7 +94,7 @@ def instrument(run: EvolutionRun, clock: Clock, genomes_seen: list) -> None:
             object.__setattr__(batch, "_timed", True)
         return batch
 
-    evaluator._batch_for = batch_for
+    evaluator.batch_for = batch_for
     evaluate = evaluator.evaluate
 
     def evaluate_and_remember(genomes, *args, **kwargs):

@@ -48,7 +48,7 @@ def evaluation_lines(rounds: int):
                         -scale, scale, (n, 20, length)
                     )
                     result = evaluator.evaluate(genomes)
-                    qpos = evaluator._batch.bind("qpos")
+                    qpos = evaluator.batch_for(n).bind("qpos")
                     yield (
                         f"evaluation round {r} {mode} symmetric={symmetric} threads={nthread} "
                         f"networks={n} diverged={result.n_diverged} "

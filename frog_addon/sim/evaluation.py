@@ -191,7 +191,10 @@ class BatchEvaluator:
     def network_shape(self, n_hidden: int) -> NetworkShape:
         return self.io.network_shape(n_hidden)
 
-    def _batch_for(self, nsim: int) -> mujoco_batch.Batch:
+    def batch_for(self, nsim: int) -> mujoco_batch.Batch:
+        """The persistent batch that evaluates `nsim` networks at once: the one
+        the last evaluation of as many used (its bound arrays hold that
+        evaluation's final state), else a new one."""
         if self._batch is None or self._batch.nsim != nsim:
             # persistent: one MjData per simulation, so that bringing the
             # sensors up to date after a step is reused by the next step.
@@ -209,7 +212,7 @@ class BatchEvaluator:
         shape = self.network_shape(genomes.shape[1] if n_hidden is None else n_hidden)
         networks = ElmanNetworks.from_neuron_genomes(shape, genomes, self.io.output_kind)
         n = networks.n_networks
-        batch = self._batch_for(n)
+        batch = self.batch_for(n)
         io, layout = self.io, self.layout
         batch.reset(keyframe=layout.initial_key)
         qpos, ctrl = batch.bind("qpos"), batch.bind("ctrl")

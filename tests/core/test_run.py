@@ -254,7 +254,7 @@ def test_a_thread_beside_a_running_evolution_stays_responsive(tmp_path):
     settings = RunSettings(mode="skeleton", n_hidden=4, generations=1, subpop_size=10)
     run = EvolutionRun.create(tmp_path / "run", spec, settings, nthread=1)
     networks = settings.subpop_size * settings.trials_per_neuron
-    batch = run.evaluator._batch_for(networks)  # made now, so that it is bound here
+    batch = run.evaluator.batch_for(networks)  # made now, so that it is bound here
     times = batch.bind("time")
     run.start()
     polls = polls_inside_a_call = 0
