@@ -14,10 +14,9 @@ a frog object asks for one; a timer DEBOUNCE_S later does it, so a drag that
 sends an update per mouse move costs one recompute per DEBOUNCE_S. In
 background mode no timer fires: call `flush` yourself.
 
-Colours: extensors red and flexors blue (as the overlay's agonists and
-antagonists), a moment arm nearer zero than `analysis.MIN_MOMENT_ARM_M`
-yellow; a muscle's curve takes its colour from its sign angle by angle, so a
-flip shows as a change of colour, and the viewport overlay colours the
+Colours: `frog_addon.model.colours` (extensors red, flexors blue, a flip
+yellow; the CLI's moment-arm figure uses the same); a muscle's curve takes
+its colour from its sign angle by angle, and the viewport overlay colours the
 muscle by its sign at the current angle.
 """
 
@@ -28,13 +27,12 @@ import bpy
 import numpy as np
 
 from ..adapters import blender_to_core
+from ..frog_addon.model.colours import EXTENSOR, FLEXOR, NEAR_ZERO  # noqa: F401 (the chart's colours)
+from ..frog_addon.model.colours import arm_colour as _arm_colour
 from .authoring import FrogPanel
 from .drawing import ViewportDrawing
 
 DEBOUNCE_S = 0.1
-EXTENSOR = (0.9, 0.2, 0.15, 1.0)
-FLEXOR = (0.2, 0.4, 0.95, 1.0)
-NEAR_ZERO = (1.0, 0.85, 0.1, 1.0)
 FRAME = (0.8, 0.8, 0.8, 0.9)
 CURRENT = (1.0, 1.0, 1.0, 1.0)
 ROLES_SHOWN = ("JOINT", "MUSCLE", "POINT", "WRAP")
@@ -152,10 +150,7 @@ def _timer():
 
 
 def arm_colour(curves, arm_m):
-    if abs(arm_m) < _min_moment_arm_m():
-        return NEAR_ZERO
-    folds = curves.flexes_towards if curves.flexes_towards else 1
-    return FLEXOR if arm_m * folds > 0 else EXTENSOR
+    return _arm_colour(arm_m, curves.flexes_towards, _min_moment_arm_m())
 
 
 def _min_moment_arm_m():

@@ -10,8 +10,12 @@ The CSV has one row per joint, angle and crossing muscle, in SI units: the
 muscle's moment arm r = -dl/dtheta, length, maximum isometric pull and torque
 r F, and the joint's most torque each way at that angle (the muscles', or in
 skeleton mode the servo's cap). The figure (matplotlib, Agg) has one panel
-per joint: the moment arms in mm (flexors red, extensors blue), the joint's
-torque each way in N m on the right axis, the initial angle marked. Every
+per joint: the moment arms in mm, coloured as the Blender panel colours them
+(`model.colours`: extensors red, flexors blue, a flip yellow, angle by angle),
+each muscle with its own marker so that equal curves stay visible; the
+joint's most torque each way in N m on the right axis (dashed, in the
+legend), both axes with their zero at the same height; the initial angle
+marked; a joint no muscle crosses says so. Every
 moment-arm problem is printed; exit status 2 if one is an error.
 """
 
@@ -38,8 +42,8 @@ CSV_COLUMNS = (
     "joint", "angle_rad", "muscle", "action", "moment_arm_m", "length_m", "max_pull_n",
     "torque_nm", "joint_flexing_torque_nm", "joint_extending_torque_nm",
 )
-FLEXOR_COLOUR = "#d7301f"
-EXTENSOR_COLOUR = "#2b62d9"
+# One per muscle of a joint, so that identical curves stay told apart.
+MARKERS = ("o", "s", "^", "v", "D", "x", "P", "*")
 
 
 def add_subcommands(commands) -> None:
@@ -114,8 +118,7 @@ def csv_text(analysis) -> str:
 
 
 def plot(analysis, path: Path) -> None:
-    """One panel per joint: moment arms (mm, left) and torque each way (N m,
-    right) against the joint angle (degrees)."""
+    """One panel per joint (`figure`), written to `path`."""
     from ..experiment.plots import import_pyplot, save_figure
     from ..experiment.settings import CompareError
 
@@ -123,19 +126,40 @@ def plot(analysis, path: Path) -> None:
         pyplot = import_pyplot()
     except CompareError as error:
         raise UserError(str(error)) from None
+    save_figure(figure(analysis, pyplot), path, pyplot)
+
+
+def figure(analysis, pyplot):
+    """One panel per joint: moment arms (mm, left) and torque each way (N m,
+    right, dashed) against the joint angle (degrees)."""
+    from ..model.colours import EXTENSOR, FLEXOR, arm_colour
+    from ..sim.analysis import MIN_MOMENT_ARM_M
+
     count = len(analysis.joints)
     columns = min(4, count)
     rows = math.ceil(count / columns)
-    figure, axes = pyplot.subplots(
+    drawn, axes = pyplot.subplots(
         rows, columns, figsize=(4.2 * columns, 3.2 * rows), squeeze=False
     )
     for axis, curves in zip(axes.flat, analysis.joints, strict=False):
         degrees = np.degrees(curves.angles_rad)
+        every = max(1, len(degrees) // 8)
         for row, muscle in enumerate(curves.muscles):
-            action = curves.action(muscle)
-            colour = FLEXOR_COLOUR if action in ("flexor", "+") else EXTENSOR_COLOUR
-            axis.plot(degrees, curves.moment_arms_m[row] * 1000, color=colour, lw=1.4,
-                      label=f"{muscle} ({action})")
+            arms = curves.moment_arms_m[row] * 1000
+            marker = MARKERS[row % len(MARKERS)]
+            # segment by segment in the colour of its sign, as the panel draws it
+            for i in range(len(degrees) - 1):
+                colour = arm_colour(0.5 * (arms[i] + arms[i + 1]) / 1000, curves.flexes_towards,
+                                    MIN_MOMENT_ARM_M)
+                axis.plot(degrees[i:i + 2], arms[i:i + 2], color=colour, lw=1.4)
+            # markers, staggered per muscle, in the colour of the muscle's action
+            offset = (row * every) // max(1, len(curves.muscles))
+            colour = arm_colour(float(np.interp(curves.initial_angle_rad, curves.angles_rad,
+                                                curves.moment_arms_m[row])),
+                                curves.flexes_towards, MIN_MOMENT_ARM_M)
+            axis.plot(degrees[offset::every], arms[offset::every], ls="none", marker=marker,
+                      ms=4, mfc="none", color=colour,
+                      label=f"{muscle} ({curves.action(muscle)})")
         axis.axhline(0.0, color="0.6", lw=0.8)
         axis.axvline(math.degrees(curves.initial_angle_rad), color="0.3", lw=0.8, ls=":")
         axis.set_title(curves.joint, fontsize=10)
@@ -143,18 +167,45 @@ def plot(analysis, path: Path) -> None:
         axis.set_ylabel("moment arm (mm)", fontsize=8)
         axis.tick_params(labelsize=7)
         torque = axis.twinx()
-        torque.plot(degrees, curves.flexing_torque_nm, color=FLEXOR_COLOUR, ls="--", lw=1.0)
-        torque.plot(degrees, curves.extending_torque_nm, color=EXTENSOR_COLOUR, ls="--", lw=1.0)
+        torque.plot(degrees, curves.extending_torque_nm, color=EXTENSOR, ls="--", lw=1.0,
+                    label="most extending torque (N m)")
+        torque.plot(degrees, curves.flexing_torque_nm, color=FLEXOR, ls="--", lw=1.0,
+                    label="most flexing torque (N m)")
         torque.set_ylabel("most torque each way (N m, dashed)", fontsize=7)
         torque.tick_params(labelsize=7)
-        if curves.muscles:
-            axis.legend(fontsize=6, loc="best")
+        if not curves.muscles:
+            axis.text(0.5, 0.5, "no muscle crosses this joint", transform=axis.transAxes,
+                      ha="center", va="center", fontsize=8, color="0.3")
+        same_zero(axis, torque)
+        handles, labels = axis.get_legend_handles_labels()
+        more, more_labels = torque.get_legend_handles_labels()
+        axis.legend(handles + more, labels + more_labels, fontsize=6, loc="best")
     for axis in list(axes.flat)[count:]:
         axis.set_visible(False)
-    figure.suptitle(
+    drawn.suptitle(
         f"{analysis.spec_name} ({analysis.mode} mode): moment arm r = -dl/dtheta"
         " (> 0 turns the joint to larger angles); dotted: initial angle",
         fontsize=10,
     )
-    figure.tight_layout()
-    save_figure(figure, path, pyplot)
+    drawn.tight_layout()
+    return drawn
+
+
+def same_zero(left, right) -> None:
+    """Set both y axes' limits so that their zeros are at the same height
+    (each range widened, never cut)."""
+    limits = []
+    for axis in (left, right):
+        low, high = axis.get_ylim()
+        limits.append((min(low, 0.0), max(high, 0.0)))
+    below = max(-low / (high - low) if high > low else 0.0 for low, high in limits)
+    below = min(below, 0.95)  # an all-negative axis keeps a sliver above zero
+    for axis, (low, high) in zip((left, right), limits, strict=True):
+        if high <= low:
+            high = 1.0
+        # the zero `below` of the way up: widen whichever side is short
+        if -low / (high - low) < below:
+            low = -below * high / (1.0 - below)
+        else:
+            high = -low * (1.0 - below) / below if below > 0 else high
+        axis.set_ylim(low, high)
