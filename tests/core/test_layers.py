@@ -179,9 +179,12 @@ PRODUCT = ("frog_addon", "adapters", "operators", "panels", "properties", "tools
 
 
 def product_files() -> list[Path]:
-    files = [REPO / "__init__.py", *sorted((REPO / "tests").glob("*.py"))]
-    for folder in (*PRODUCT, "tests/core", "tests/blender", "tests/gpu"):
+    """The product's modules and its tests: every test folder but tests/lab."""
+    files = [REPO / "__init__.py"]
+    for folder in PRODUCT:
         files += sorted((REPO / folder).rglob("*.py"))
+    files += sorted(path for path in (REPO / "tests").rglob("*.py")
+                    if path.relative_to(REPO / "tests").parts[0] != "lab")
     return files
 
 
