@@ -338,22 +338,31 @@ class BakeError(Exception):
 
 
 def object_fcurves(obj, action_name):
-    """A fresh action for `obj` and the F-curve collection to fill: through
-    the action's slot and channelbag (Blender 4.4+ layered actions; 5.0 has no
-    Action.fcurves)."""
+    """The action `action_name` on `obj`, emptied, and the F-curve collection
+    to fill: through the action's slot and channelbag (Blender 4.4+ layered
+    actions; 5.0 has no Action.fcurves). An action of that name is reused,
+    not removed and made anew: removing and creating actions with no undo
+    step between crashes Blender's undo (docs/blender.md#undo), and a live
+    preview re-bakes without an undo step of its own."""
     animation = obj.animation_data or obj.animation_data_create()
-    old = bpy.data.actions.get(action_name)
-    if old is not None:
-        bpy.data.actions.remove(old)
-    action = bpy.data.actions.new(action_name)
-    animation.action = action
+    action = bpy.data.actions.get(action_name)
+    if action is None:
+        action = bpy.data.actions.new(action_name)
+    if animation.action != action:
+        animation.action = action
     if not hasattr(action, "slots"):  # before 4.4: a plain action
+        action.fcurves.clear()
         return action.fcurves
-    slot = action.slots.new(id_type="OBJECT", name=obj.name)
-    animation.action_slot = slot
+    slot = animation.action_slot
+    if slot is None:
+        slot = next((s for s in action.slots if s.target_id_type == "OBJECT"), None)
+        slot = slot or action.slots.new(id_type="OBJECT", name=obj.name)
+        animation.action_slot = slot
     layer = action.layers[0] if action.layers else action.layers.new("Layer")
     strip = layer.strips[0] if layer.strips else layer.strips.new(type="KEYFRAME")
-    return strip.channelbag(slot, ensure=True).fcurves
+    fcurves = strip.channelbag(slot, ensure=True).fcurves
+    fcurves.clear()
+    return fcurves
 
 
 def fill_fcurve(fcurves, data_path, index, frames, values):
@@ -501,16 +510,19 @@ def head_paths(scene):
 
 def build_head_path(context, trajectory, scale, name=HEAD_PATH_NAME):
     """The head's path as a poly curve (the paper's Fig. 3), replacing the
-    previous one of that name."""
-    old = bpy.data.objects.get(name)
-    if old is not None:
-        curve_data = old.data
-        bpy.data.objects.remove(old)
-        if curve_data is not None and curve_data.users == 0:
-            bpy.data.curves.remove(curve_data)
-    curve = bpy.data.curves.new(name, "CURVE")
+    previous one of that name: its curve is refilled, not removed and made
+    anew (see object_fcurves)."""
+    obj = bpy.data.objects.get(name)
+    if obj is not None and obj.type != "CURVE":
+        bpy.data.objects.remove(obj)
+        obj = None
+    if obj is None:
+        curve = bpy.data.curves.get(name) or bpy.data.curves.new(name, "CURVE")
+        obj = bpy.data.objects.new(name, curve)
+    curve = obj.data
     curve.dimensions = "3D"
     curve.bevel_depth = 0.002 / scale
+    curve.splines.clear()
     spline = curve.splines.new("POLY")
     points = trajectory.head_position_m
     spline.points.add(len(points) - 1)
@@ -519,11 +531,11 @@ def build_head_path(context, trajectory, scale, name=HEAD_PATH_NAME):
         flat += [float(position[0]) / scale, float(position[1]) / scale,
                  float(position[2]) / scale, 1.0]
     spline.points.foreach_set("co", flat)
-    obj = bpy.data.objects.new(name, curve)
     obj[HEAD_PATH_MARK] = True
     obj["frog_fitness"] = float(trajectory.fitness)  # for the render's stamp
     obj.color = (1.0, 0.8, 0.1, 1.0)
-    context.scene.collection.objects.link(obj)
+    if obj.name not in context.scene.collection.objects:
+        context.scene.collection.objects.link(obj)
     return obj
 
 

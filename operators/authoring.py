@@ -29,6 +29,7 @@ from ..frog_addon.model.spec import (
 from ..frog_addon.model.validation import errors
 from ..frog_addon.sim.variants import DEFAULT_PRESET, PRESETS, preset
 from .problems import (
+    compile_problem,
     first_lines,
     mujoco_missing,
     report_errors,
@@ -245,16 +246,33 @@ so that its moment arm keeps its sign"""
         except ValueError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        from ..frog_addon.sim.mjcf import MJCFBuildError
+
+        already = [item.wrap.name for item in muscle_obj.frog.wraps
+                   if item.wrap is not None and item.wrap.frog.joint is not None
+                   and item.wrap.frog.joint.name == wrap.joint]
+        if already:
+            self.report({"ERROR"}, f"{muscle_obj.name} has a wrap on {wrap.joint} already"
+                        f" ({already[0]}); a muscle passes one wrap a joint: move or resize"
+                        " that one, or delete it first")
+            return {"CANCELLED"}
         name = core_to_blender.wrap_name(muscle_obj.name, len(muscle_obj.frog.wraps))
         if name in bpy.data.objects:
             self.report({"ERROR"}, f"An object named {name} exists; rename it")
             return {"CANCELLED"}
         objects = {o.name: o for o in scene.objects}
         scale = blender_to_core.metres_per_unit(scene)
-        core_to_blender.add_wrap(context, muscle_obj, name, wrap, scale, objects)
+        added = core_to_blender.add_wrap(context, muscle_obj, name, wrap, scale, objects)
         context.view_layer.update()
         spec, _ = blender_to_core.read_spec(scene)
-        curves = analyse(spec, [wrap.joint], two_joint_grids=False).joint(wrap.joint)
+        try:
+            curves = analyse(spec, [wrap.joint], two_joint_grids=False).joint(wrap.joint)
+        except MJCFBuildError as error:
+            # the scene as it was: the wrap and its entry in the muscle's list removed
+            muscle_obj.frog.wraps.remove(len(muscle_obj.frog.wraps) - 1)
+            bpy.data.objects.remove(added)
+            self.report({"ERROR"}, f"Not added: {compile_problem(spec, error)}")
+            return {"CANCELLED"}
         arms = curves.moment_arms_m[curves.muscles.index(muscle_obj.name)] * 1000
         self.report({"INFO"}, f"{name} on {wrap.joint}, radius {wrap.radius_m * 1000:.1f} mm:"
                     f" the moment arm now runs from {arms.min():.1f} to {arms.max():.1f} mm")
@@ -579,7 +597,9 @@ class FROG_OT_export_mjcf(bpy.types.Operator, ExportHelper):
             compiled = build_model(spec, mode)
             path = write_mjcf(compiled, self.filepath)
         except MJCFBuildError as error:
-            self.report({"ERROR"}, f"MuJoCo refused the model (a bug, please report): {error}")
+            problem = compile_problem(spec, error)
+            show_problems(context, problems + [problem])
+            self.report({"ERROR"}, f"Not exported: {problem}")
             return {"CANCELLED"}
         except OSError as error:
             self.report({"ERROR"}, f"Cannot write {self.filepath}: {error.strerror}")

@@ -16,6 +16,7 @@ from bpy.props import BoolProperty, StringProperty
 
 from ..adapters import blender_to_core
 from . import session as sessions
+from . import undo
 from .problems import first_lines, mujoco_missing, valid_spec
 from .session import SESSIONS
 
@@ -80,6 +81,7 @@ class FROG_OT_evolve_start(bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         evolution.run_folder = str(run.folder)
+        undo.remember_run(context.scene, run.folder)
         try:
             session = sessions.begin(context, run, evolution.preview_every, evolution.fps_mode)
         except (RunFolderError, OSError) as error:  # another process holds the run

@@ -3,6 +3,8 @@ problems found, shown in the Frog panel's list, summed up in an operator's
 report, and the "fix the model first" refusals of the operators that need a
 valid model (export, evolve, Quick Check, ...)."""
 
+import re
+
 from ..adapters import blender_to_core
 from ..frog_addon.model.validation import Problem, errors, validate
 
@@ -20,7 +22,28 @@ def scene_problems(scene):
             severity="warning",
         )
         return spec, problems + validate(spec) + [unchecked]
-    return spec, problems + validate_model(spec)
+    from ..frog_addon.sim.mjcf import MJCFBuildError
+
+    try:
+        return spec, problems + validate_model(spec)
+    except MJCFBuildError as error:
+        return spec, problems + validate(spec) + [compile_problem(spec, error)]
+
+
+def compile_problem(spec, error):
+    """MuJoCo's refusal of the model's MJCF as an error naming the element it
+    names (a muscle's tendon, a body, a joint), for the panel's list."""
+    text = str(error)
+    match = re.search(r"Element name '([^']+)'", text) or re.search(r"'([^']+)'", text)
+    name = match.group(1) if match else ""
+    kinds = {m.name: "muscle" for m in spec.muscles}
+    kinds.update({b.name: "body" for b in spec.bodies})
+    kinds.update({j.name: "joint" for j in spec.joints})
+    kind = kinds.get(name, "model")
+    reason = text.removeprefix("MuJoCo rejected the generated MJCF: ").splitlines()[0]
+    return Problem(kind, name if kind != "model" else "",
+                   f"MuJoCo cannot compile the model ({reason}); undo the last change or"
+                   " delete what it names")
 
 
 def show_problems(context, problems):

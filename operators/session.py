@@ -27,6 +27,7 @@ from pathlib import Path
 import bpy
 
 from ..adapters import core_to_blender
+from . import undo
 
 TIMER_INTERVAL_S = 0.05
 BACKGROUND_POLL_S = 0.01
@@ -195,25 +196,39 @@ class EvolutionSession:
         too_fast = implausible_speed_message(trajectory, self.run.spec)
         if too_fast is not None:
             self.warning = progress.message = f"preview: {too_fast}"
-        if scene is not None:
-            with bpy.context.temp_override(scene=scene):
-                self.baking = (scene, core_to_blender.bake_steps(
-                    bpy.context, trajectory, self.run.spec, self.fps_mode))
-            self.bake_slice()
+        self.baking = Baking(trajectory, undo.data_block_counts())
+        self.bake_slice()
 
     def bake_slice(self):
-        """Bake objects of the preview until BAKE_SLICE_S has passed."""
-        scene, steps = self.baking
+        """Bake objects of the preview until BAKE_SLICE_S has passed. The
+        bake's generator holds the scene's objects: after an undo (which
+        replaces them) it starts again on the new ones (`restart`)."""
+        baking = self.baking
+        scene = self.scene()
+        if scene is None:
+            self.baking = None
+            return
         started = time.perf_counter()
         try:
             with bpy.context.temp_override(scene=scene):
+                if baking.steps is None:
+                    baking.steps = core_to_blender.bake_steps(
+                        bpy.context, baking.trajectory, self.run.spec, self.fps_mode)
+                next(baking.steps)  # at least one object a slice
                 while time.perf_counter() - started < BAKE_SLICE_S:
-                    next(steps)
+                    next(baking.steps)
         except StopIteration:
             self.baking = None
+            if undo.data_block_counts() != baking.counts:
+                undo.push_step("Frog preview")
         except core_to_blender.BakeError as error:
             self.baking = None
             bpy.context.window_manager.frog_progress.message = f"preview not baked: {error}"
+
+    def restart(self):
+        """The scene's data was replaced (undo, redo): bake the preview again."""
+        if self.baking is not None:
+            self.baking.steps = None
 
     def cancel(self, wait=True):
         self.run.cancel()
@@ -227,6 +242,16 @@ class EvolutionSession:
             for area in window.screen.areas:
                 if area.type == "VIEW_3D":
                     area.tag_redraw()
+
+
+class Baking:
+    """A preview being baked: its trajectory, the bake's generator (None:
+    not started on the present objects) and the data-block counts before."""
+
+    def __init__(self, trajectory, counts):
+        self.trajectory = trajectory
+        self.steps = None
+        self.counts = counts
 
 
 class Sessions:
@@ -297,15 +322,30 @@ def stop_before_loading(*_args):
     SESSIONS.stop()
 
 
+@bpy.app.handlers.persistent
+def restart_after_undo(*_args):
+    if SESSIONS.active is not None:
+        SESSIONS.active.restart()
+
+
+HANDLERS = (
+    (bpy.app.handlers.load_pre, stop_before_loading),
+    (bpy.app.handlers.undo_post, restart_after_undo),
+    (bpy.app.handlers.redo_post, restart_after_undo),
+)
+
+
 def register():
-    bpy.app.handlers.load_pre.append(stop_before_loading)
+    for handlers, handler in HANDLERS:
+        handlers.append(handler)
     atexit.register(SESSIONS.stop)
 
 
 def unregister():
     SESSIONS.stop()
     atexit.unregister(SESSIONS.stop)
-    if stop_before_loading in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(stop_before_loading)
+    for handlers, handler in HANDLERS:
+        if handler in handlers:
+            handlers.remove(handler)
     if bpy.app.timers.is_registered(timer_pump):
         bpy.app.timers.unregister(timer_pump)

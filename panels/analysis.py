@@ -120,7 +120,15 @@ class LiveAnalysis:
         if not joints:
             self.message = f"{obj.name} crosses no joint"
             return
-        self.curves = list(analyse(spec, joints, two_joint_grids=False).joints)
+        from ..frog_addon.sim.mjcf import MJCFBuildError
+
+        try:
+            self.curves = list(analyse(spec, joints, two_joint_grids=False).joints)
+        except MJCFBuildError as error:
+            from ..operators.problems import compile_problem
+
+            self.message = f"Fix the model first: {compile_problem(spec, error)}"
+            return
         self.angles_rad = {
             name: blender_to_core.joint_angle_now(scene.objects[name]) for name in joints
         }

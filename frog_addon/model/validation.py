@@ -523,6 +523,15 @@ def _check_muscles(spec, body_names, report):
                 report("muscle", name, "its wrap's side point is not a finite number")
             if not (math.isfinite(wrap.radius_m) and wrap.radius_m > 0):
                 report("muscle", name, f"wrap radius {wrap.radius_m} m; make it > 0")
+        wrapped = [wrap.joint for wrap in muscle.wraps]
+        for joint_name in sorted({j for j in wrapped if wrapped.count(j) > 1}):
+            # MuJoCo's tendon takes one wrap between two points
+            report(
+                "muscle",
+                name,
+                f"it has {wrapped.count(joint_name)} wraps around joint {joint_name!r}, and a"
+                " muscle passes one wrap a joint; delete all but one",
+            )
 
 
 def _check_world(spec, body_names, report):
