@@ -390,6 +390,62 @@ def physics_problems(spec: FrogSpec, analysis: Analysis | None = None) -> list[P
         problem = _strength_problem(curves)
         if problem is not None:
             problems.append(problem)
+    return problems + stiffness_problems(spec)
+
+
+# A joint's passive stiffness k against what the physics step dt can hold for
+# the inertia I it turns (the mass matrix's diagonal in the initial pose): the
+# step's explicit spring is stable while dt^2 k / I stays below about 4.
+# tools/stiffness_probe.py measured the paper frog's knee, tmt and wrist
+# diverging from 4, 3 and 6, stable at 2 (docs/model.md, "Plausible
+# strength"): beyond 6 an error, beyond 2 a warning.
+STIFFNESS_WARNING = 2.0
+STIFFNESS_UNSTABLE = 6.0
+
+
+def stiffness_ratios(spec: FrogSpec) -> dict[str, tuple[float, float]]:
+    """Per joint with a stiffness: (dt^2 k / I, the k at which it reaches 1)."""
+    from .mjcf import build_probe, substeps
+
+    stiff = [j for j in spec.joints if j.stiffness_nm_per_rad > 0]
+    if not stiff:
+        return {}
+    probe = build_probe(spec)
+    model = probe.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = probe.initial_qpos
+    mujoco.mj_forward(model, data)
+    inertia = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, inertia)
+    step = spec.environment.control_step_s / substeps(spec, spec.control_mode)
+    ratios = {}
+    for joint in stiff:
+        index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint.name)
+        if index < 0:
+            continue
+        diagonal = float(inertia[model.jnt_dofadr[index], model.jnt_dofadr[index]])
+        unit = diagonal / step**2
+        ratios[joint.name] = (joint.stiffness_nm_per_rad / unit, unit)
+    return ratios
+
+
+def stiffness_problems(spec: FrogSpec) -> list[Problem]:
+    """An error for a joint too stiff for the physics step to stay stable, a
+    warning for one near it (STIFFNESS_UNSTABLE, STIFFNESS_WARNING)."""
+    problems = []
+    for name, (ratio, unit) in stiffness_ratios(spec).items():
+        if ratio <= STIFFNESS_WARNING:
+            continue
+        stiffness = spec.joint(name).stiffness_nm_per_rad
+        unstable = ratio > STIFFNESS_UNSTABLE
+        problems.append(Problem(
+            "joint", name,
+            f"stiffness {stiffness:.3g} N m/rad is too stiff for the physics step and the"
+            f" inertia it turns (dt^2 k / I = {ratio:.3g}; "
+            + ("the simulation diverges beyond" if unstable else "it nears instability beyond")
+            + f" {STIFFNESS_UNSTABLE if unstable else STIFFNESS_WARNING:g}); make it at most"
+            f" {STIFFNESS_WARNING * unit:.3g} N m/rad, or raise the physics substeps",
+            severity="error" if unstable else "warning"))
     return problems
 
 

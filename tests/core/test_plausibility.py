@@ -147,3 +147,26 @@ def test_a_run_where_every_simulation_diverged_says_so_not_best_inf(tmp_path, ca
     assert "no best fitness (every simulation diverged)" in captured.out
     assert "inf" not in captured.out
     assert "the model is unstable" in captured.err
+
+
+def test_a_joint_too_stiff_for_the_physics_step_is_refused():
+    from frog_addon.sim.analysis import (
+        STIFFNESS_UNSTABLE,
+        STIFFNESS_WARNING,
+        stiffness_ratios,
+        validate_model,
+    )
+
+    spec = paper_frog()
+    ratios = stiffness_ratios(spec)
+    assert max(ratio for ratio, _ in ratios.values()) < 0.02  # the shipped frog: far below
+    assert not [p for p in validate_model(spec) if "physics step" in p.message]
+    _, unit = ratios["tmt.L"]
+    index = next(i for i, j in enumerate(spec.joints) if j.name == "tmt.L")
+    for factor, severity in ((0.5 * (STIFFNESS_WARNING + STIFFNESS_UNSTABLE), "warning"),
+                             (2 * STIFFNESS_UNSTABLE, "error")):
+        spec.joints[index] = dataclasses.replace(spec.joints[index],
+                                                 stiffness_nm_per_rad=factor * unit)
+        found = [p for p in validate_model(spec) if "physics step" in p.message]
+        assert [(p.element, p.severity) for p in found] == [("tmt.L", severity)]
+        assert "make it at most" in found[0].message
