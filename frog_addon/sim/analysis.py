@@ -396,7 +396,7 @@ def physics_problems(spec: FrogSpec, analysis: Analysis | None = None) -> list[P
 # A joint's passive stiffness k against what the physics step dt can hold for
 # the inertia I it turns (the mass matrix's diagonal in the initial pose): the
 # step's explicit spring is stable while dt^2 k / I stays below about 4.
-# tools/stiffness_probe.py measured the paper frog's knee, tmt and wrist
+# lab/stiffness_probe.py measured the paper frog's knee, tmt and wrist
 # diverging from 4, 3 and 6, stable at 2 (docs/model.md, "Plausible
 # strength"): beyond 6 an error, beyond 2 a warning.
 STIFFNESS_WARNING = 2.0

@@ -55,7 +55,13 @@ def test_previews_follow_a_renamed_scene(addon, tmp_path):
     sessions = addon.operators.session
     assert bpy.ops.frog.evolve_start(name="renamed", wait=False) == {"FINISHED"}
     scene.name = "Frog renamed"
-    sessions.pump_to_end(sessions.SESSIONS.active)
+    session = sessions.SESSIONS.active
+    # the line a cancel at generation 0 prints: no "best inf m"
+    run_module = load_addon().frog_addon.evolve.run
+    session.show(bpy.context.window_manager.frog_progress,
+                 run_module.ProgressEvent("cancelled", 0, 2, 0, float("inf")))
+    assert session.log[-1] == "frog: generation 0/2, no best yet, cancelled"
+    sessions.pump_to_end(session)
     torso = scene.objects["torso"]
     assert torso.animation_data is not None and torso.animation_data.action is not None
     assert "preview not baked" not in bpy.context.window_manager.frog_progress.message

@@ -5,7 +5,7 @@ bent 0.05 rad from the initial pose, 1 s of zero control. Per s: whether it
 diverged (a non-finite state or a MuJoCo warning). docs/model.md, "Plausible
 strength", quotes the result.
 
-    python -m tools.stiffness_probe
+    python -m lab.stiffness_probe
 """
 
 import dataclasses
