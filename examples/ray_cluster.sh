@@ -3,9 +3,11 @@
 #
 #     bash examples/ray_cluster.sh [OUT]          # OUT: the run folder (default out/ray_cluster)
 #
-# A real cluster is started the same way, `ray start --head` on one machine and
-# `ray start --address HEAD_IP:6379` on each other one, with token authentication
-# (docs/ray.md, "Starting a cluster"); the evolve line is unchanged. Without any
+# Every socket of this cluster is on 127.0.0.1, with token authentication on
+# (tests/test_examples.py checks both). A real cluster is started without the one-machine
+# mode, `ray start --head` on one machine and `ray start --address HEAD_IP:6379` on each
+# other one, on a private network behind a firewall (docs/ray.md, "Starting a cluster");
+# the evolve line is unchanged. Without any
 # cluster, `--backend ray` starts a Ray of its own for the one command, as ray.init() does.
 # With FROG_EXAMPLE_QUICK=1 the budget is seconds (how `make test` runs it).
 set -euo pipefail
@@ -22,14 +24,27 @@ fi
 # so that this script's commands find this cluster and no other one on the machine.
 RAY_TMPDIR=$(mktemp -d /tmp/rayXXXXXX)
 export RAY_TMPDIR
-# On loopback only, nobody else can reach it: no token needed (a real cluster needs one).
-export RAY_AUTH_MODE=disabled
-PORT=$("$PYTHON" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# Loopback only: Ray's one-machine mode (its default on macOS and Windows) takes 127.0.0.1
+# as the node's address, so every Ray process binds to it; without it Ray replaces
+# `--node-ip-address 127.0.0.1` by this machine's network address and its servers listen
+# on all interfaces. The driver below needs it too (it resolves 127.0.0.1 the same way).
+export RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0
+# Token authentication stays on: a fresh token for this cluster alone, readable by this
+# user only, in the temp dir (Ray reads RAY_AUTH_TOKEN_PATH; ~/.ray is left alone).
+export RAY_AUTH_MODE=token
+export RAY_AUTH_TOKEN_PATH="$RAY_TMPDIR/auth_token"
+(umask 077 && "$PYTHON" -c 'import secrets; print(secrets.token_hex(32))' > "$RAY_AUTH_TOKEN_PATH")
+free_port() {
+    "$PYTHON" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+PORT=$(free_port)
+CLIENT_PORT=$(free_port)
 
 # 1. Start the head node (the whole cluster here), in its own process group. `ray stop`
 #    would stop every Ray on this machine; this script stops only the one it started.
 setsid "$(dirname "$PYTHON")/ray" start --head --block --port "$PORT" --node-ip-address 127.0.0.1 \
-    --num-cpus 2 --include-dashboard false --disable-usage-stats > "$RAY_TMPDIR/head.log" 2>&1 &
+    --ray-client-server-port "$CLIENT_PORT" --num-cpus 2 --include-dashboard false \
+    --dashboard-host 127.0.0.1 --disable-usage-stats > "$RAY_TMPDIR/head.log" 2>&1 &
 HEAD=$!
 stop_cluster() {
     kill -TERM -- "-$HEAD" 2> /dev/null || true

@@ -50,6 +50,8 @@ Sharp edges:
   os._exit (cli/evolve.py); actor_start_timeout_s must stay below 60 s.
 - Clusters made by `ray start` (Ray >= 2.59) use token authentication: the
   driver needs RAY_AUTH_MODE=token and the cluster's token (docs/ray.md).
+- A Ray that `connect` starts on this machine, or joins on 127.0.0.1, runs in
+  Ray's one-machine mode: every socket on loopback (docs/ray.md).
 - An evaluator must not be used from two threads at once (like BatchEvaluator).
 """
 
@@ -63,6 +65,7 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass
 from hashlib import sha256
 from pathlib import Path
@@ -137,14 +140,15 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> None:
     if ray.is_initialized():
         return
     try:
-        if address == "local":
-            ray.init(address="local", num_cpus=num_cpus, include_dashboard=False,
-                     runtime_env=runtime_environment())
-        elif address is None:
-            # the dashboard setting applies only where this starts a new instance
-            ray.init(include_dashboard=False, runtime_env=runtime_environment())
-        else:
-            ray.init(address=address, runtime_env=runtime_environment())
+        with _one_machine_mode(_on_loopback(address)):
+            if address == "local":
+                ray.init(address="local", num_cpus=num_cpus, include_dashboard=False,
+                         runtime_env=runtime_environment())
+            elif address is None:
+                # the dashboard setting applies only where this starts a new instance
+                ray.init(include_dashboard=False, runtime_env=runtime_environment())
+            else:
+                ray.init(address=address, runtime_env=runtime_environment())
     except (ConnectionError, RuntimeError, ValueError) as error:
         if _caused_by(error, ray.exceptions.AuthenticationError):
             raise RayBackendError(
@@ -161,6 +165,61 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> None:
             "out --address (a new Ray on this machine when none runs, as ray.init() does), or "
             "use --backend local"
         ) from None
+
+
+# Ray's one-machine mode (its default on macOS and Windows): the node's address
+# is 127.0.0.1, so every server of a Ray this process starts (GCS, raylet,
+# object manager, agents, workers) and this driver's own binds to loopback. On
+# Linux Ray otherwise replaces 127.0.0.1 by the machine's network address and
+# listens on all interfaces (tests/core/test_ray_loopback.py).
+ONE_MACHINE_MODE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+
+
+def _on_loopback(address: str | None) -> bool:
+    """Whether ray.init(address) starts a Ray on this machine or joins one on
+    127.0.0.1: then it runs in the one-machine mode. A cluster elsewhere, or
+    Ray Client (ray://), is left as Ray sets it up."""
+    if address == "local":
+        return True
+    if address is not None and address.startswith("ray://"):
+        return False
+    from ray._common.network_utils import is_localhost, parse_address
+    from ray._private import services
+
+    try:
+        with _one_machine_mode(True):
+            found = services.canonicalize_bootstrap_address(address)
+    except (ConnectionError, ValueError):
+        return False  # ray.init says what is wrong
+    if found is None:
+        return True  # no cluster to join: ray.init starts one here
+    parsed = parse_address(found)
+    return parsed is not None and is_localhost(parsed[0])
+
+
+@contextmanager
+def _one_machine_mode(on: bool):
+    """Ray's one-machine mode for this process's ray.init (Ray reads the
+    setting when imported: its constant here) and the Ray processes it starts
+    (the environment variable); both are put back afterwards, so that a later
+    connection to a real cluster is not confined to loopback."""
+    if not on:
+        yield
+        return
+    from ray._private import ray_constants
+
+    saved_constant = ray_constants.ENABLE_RAY_CLUSTER
+    saved_variable = os.environ.get(ONE_MACHINE_MODE_VARIABLE)
+    ray_constants.ENABLE_RAY_CLUSTER = False
+    os.environ[ONE_MACHINE_MODE_VARIABLE] = "0"
+    try:
+        yield
+    finally:
+        ray_constants.ENABLE_RAY_CLUSTER = saved_constant
+        if saved_variable is None:
+            os.environ.pop(ONE_MACHINE_MODE_VARIABLE, None)
+        else:
+            os.environ[ONE_MACHINE_MODE_VARIABLE] = saved_variable
 
 
 def address_label(address: str | None) -> str:
