@@ -50,8 +50,9 @@ Sharp edges:
   os._exit (cli/evolve.py); actor_start_timeout_s must stay below 60 s.
 - Clusters made by `ray start` (Ray >= 2.59) use token authentication: the
   driver needs RAY_AUTH_MODE=token and the cluster's token (docs/ray.md).
-- A Ray that `connect` starts on this machine, or joins on 127.0.0.1, runs in
-  Ray's one-machine mode: every socket on loopback (docs/ray.md).
+- A Ray that `connect` starts on this machine runs in Ray's one-machine mode:
+  every socket on loopback (docs/ray.md). A cluster it joins keeps its own
+  setting (examples/ray_cluster.sh starts its cluster and the driver in it).
 - An evaluator must not be used from two threads at once (like BatchEvaluator).
 """
 
@@ -140,7 +141,7 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> None:
     if ray.is_initialized():
         return
     try:
-        with _one_machine_mode(_on_loopback(address)):
+        with _one_machine_mode(_starts_a_ray(address)):
             if address == "local":
                 ray.init(address="local", num_cpus=num_cpus, include_dashboard=False,
                          runtime_env=runtime_environment())
@@ -175,26 +176,20 @@ def connect(address: str | None = None, num_cpus: int | None = None) -> None:
 ONE_MACHINE_MODE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 
-def _on_loopback(address: str | None) -> bool:
-    """Whether ray.init(address) starts a Ray on this machine or joins one on
-    127.0.0.1: then it runs in the one-machine mode. A cluster elsewhere, or
-    Ray Client (ray://), is left as Ray sets it up."""
+def _starts_a_ray(address: str | None) -> bool:
+    """Whether ray.init(address) starts a new Ray on this machine (rather
+    than joining a cluster, which is left as it was started: a driver in the
+    one-machine mode could not join a node on the network address)."""
     if address == "local":
         return True
-    if address is not None and address.startswith("ray://"):
+    if address is not None:
         return False
-    from ray._common.network_utils import is_localhost, parse_address
     from ray._private import services
 
     try:
-        with _one_machine_mode(True):
-            found = services.canonicalize_bootstrap_address(address)
+        return services.canonicalize_bootstrap_address(None) is None
     except (ConnectionError, ValueError):
         return False  # ray.init says what is wrong
-    if found is None:
-        return True  # no cluster to join: ray.init starts one here
-    parsed = parse_address(found)
-    return parsed is not None and is_localhost(parsed[0])
 
 
 @contextmanager

@@ -6,7 +6,10 @@ last test, the lost cluster, kills it. Each cluster runs in its own
 process group, which is killed at the end (never `ray stop`, which would stop
 every Ray on the machine). The test clusters run without token authentication
 (RAY_AUTH_MODE=disabled): Ray reads the mode when it is imported, which in
-this process happens at collection, and they listen on loopback only.
+this process happens at collection. They are started on 127.0.0.1, but
+outside Ray's one-machine mode (which this process, joining them, would need
+too) Ray advertises and listens on the machine's network address: the
+project's own starts are on loopback only (test_ray_loopback.py).
 Both venvs' requirements pin Ray, so these tests run on both Blender lines.
 """
 
