@@ -5,20 +5,24 @@ linear in U, and validation is not asked), driven by random
 bang-bang activations (a new random on/off per muscle every control step), on
 the shipped physics. Per k: how many of the episodes diverged (a non-finite
 state or a MuJoCo warning, as the evaluator counts them) and the fastest the
-head moved. docs/model.md, "Plausible strength", quotes the table.
+head moved. With --light-body NAME, instead that body's mass at fractions of the
+creature's, the muscles as shipped. docs/model.md, "Plausible strength", quotes
+the tables.
 
     python -m lab.muscle_force_probe [--episodes 6] [--seconds 1.0]
 """
 
 import argparse
+import dataclasses
 
 import mujoco
 import numpy as np
 
 from frog_addon.model.presets import paper_frog
-from frog_addon.model.validation import creature_weight_n
+from frog_addon.model.validation import STANDARD_GRAVITY_M_S2, creature_weight_n
 from frog_addon.sim.mjcf import build_model, initial_data
 
+MASS_FRACTIONS = (1e-2, 1e-3, 1e-4, 3e-5)  # 3e-5: 16 mg, near validation's 10 mg
 FACTORS = (5, 10, 15, 20, 30, 50, 100, 300, 1000, 3000, 10000)
 
 
@@ -41,15 +45,39 @@ def episode(compiled, rng, seconds):
     return False, fastest
 
 
+def light_bodies(spec, arguments):
+    """The same episodes with one body's mass a fraction of the creature's."""
+    mass = creature_weight_n(spec) / STANDARD_GRAVITY_M_S2
+    print(f"paper frog, mass {mass:.4f} kg; {arguments.episodes} random bang-bang episodes of"
+          f" {arguments.seconds:g} s per fraction; {arguments.light_body}'s mass scaled")
+    print("mass / creature's | mass (kg) | diverged | fastest head (m/s, of those that did not)")
+    for fraction in MASS_FRACTIONS:
+        bodies = [dataclasses.replace(b, mass_kg=fraction * mass)
+                  if b.name == arguments.light_body else b for b in spec.bodies]
+        compiled = build_model(dataclasses.replace(spec, bodies=bodies))
+        rng = np.random.default_rng(0)
+        results = [episode(compiled, rng, arguments.seconds) for _ in range(arguments.episodes)]
+        diverged = sum(d for d, _ in results)
+        speeds = [s for d, s in results if not d]
+        fastest = f"{max(speeds):.3g}" if speeds else "-"
+        print(f"{fraction:g} | {fraction * mass:.3g} | {diverged}/{len(results)} | {fastest}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=6)
     parser.add_argument("--seconds", type=float, default=1.0)
     parser.add_argument("--muscle", default="",
                         help="scale this muscle only (the others as shipped); default: all")
+    parser.add_argument("--light-body", default="",
+                        help="instead: this body's mass at fractions of the creature's, the"
+                        " muscles as shipped")
     arguments = parser.parse_args()
     spec = paper_frog()
     weight = creature_weight_n(spec)
+    if arguments.light_body:
+        light_bodies(spec, arguments)
+        return
     print(f"paper frog, weight {weight:.3f} N; {arguments.episodes} random bang-bang episodes"
           f" of {arguments.seconds:g} s per factor; scaled: {arguments.muscle or 'every muscle'}")
     print("U / weight | U (N) | diverged | fastest head (m/s, of those that did not)")
