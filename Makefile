@@ -109,10 +109,12 @@ blender-app-site: setup
 		-r .blender-site/app-requirements.txt
 
 # The extension zip installed into a fresh user folder of the program, then
-# tests/blender_app/installed under `blender -b`, inside the Debian root.
+# tests/blender_app/installed under `blender -b`, then a session in a real
+# window under Xvfb (tests/blender_app/test_window.py), inside the Debian root.
 test-blender-app: blender-app extension blender-app-site
 	bash tools/blender_app.sh exec bash tools/blender_user.sh blender -b --factory-startup \
 		--python-exit-code 1 --python tests/blender_runner.py -- --tests tests/blender_app/installed
+	$(PYCORE) $(PYTEST) tests/blender_app/test_window.py
 
 clean:
 	rm -rf dist wheels out/demo .blender-site .pytest_cache .ruff_cache .hypothesis
