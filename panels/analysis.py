@@ -278,27 +278,31 @@ class FROG_PT_muscle_analysis(FrogPanel, bpy.types.Panel):
             LIVE.request()
         if LIVE.message:
             layout.label(text=LIVE.message, icon="INFO")
+        # short lines: the sidebar's default width cuts a long label in its middle
         for row in panel_rows(LIVE):
             box = layout.box()
-            box.label(text=f"{row['joint']} at {row['angle_deg']:.1f} deg: most torque"
-                      f" {row['extending_nm']:.3f} N m extending,"
-                      f" {row['flexing_nm']:.3f} flexing")
+            column = box.column(align=True)
+            column.label(text=f"{row['joint']} at {row['angle_deg']:.1f} deg, most torque:")
+            column.label(text=f"{row['extending_nm']:.3f} N m extending,"
+                         f" {row['flexing_nm']:.3f} flexing")
             for muscle in row["muscles"]:
-                box.label(
-                    text=f"{muscle['muscle']} ({muscle['action']}): r {muscle['moment_arm_mm']:.2f}"
-                    f" mm, {muscle['pull_n']:.1f} N, {muscle['torque_nm']:.3f} N m;"
-                    f" r over the range {muscle['range_mm'][0]:.1f} to"
-                    f" {muscle['range_mm'][1]:.1f} mm",
-                    icon="ERROR" if muscle["flips"] else "NONE",
-                )
+                column = box.column(align=True)
+                column.label(text=f"{muscle['muscle']} ({muscle['action']})",
+                             icon="ERROR" if muscle["flips"] else "NONE")
+                column.label(text=f"r {muscle['moment_arm_mm']:.2f} mm, {muscle['pull_n']:.1f} N,"
+                             f" {muscle['torque_nm']:.3f} N m")
+                column.label(text=f"r over the range: {muscle['range_mm'][0]:.1f} to"
+                             f" {muscle['range_mm'][1]:.1f} mm")
         if LIVE.curves:
             layout.label(text=f"Recomputed in {LIVE.last_ms:.0f} ms ({LIVE.recomputes} so far)")
         layout.operator("frog.add_wrap_cylinder")
         layout.operator("frog.quick_check", icon="PLAY")
         if wm.frog_quick_check_generation:
-            layout.label(text=f"Quick Check, generation {wm.frog_quick_check_generation}'s best:"
-                         f" fitness {wm.frog_quick_check_new:.2f} edited,"
-                         f" {wm.frog_quick_check_old:.2f} as evolved (lower is better)")
+            column = layout.column(align=True)
+            column.label(text=f"Quick Check, generation {wm.frog_quick_check_generation}'s best:")
+            column.label(text=f"fitness {wm.frog_quick_check_new:.2f} edited,"
+                         f" {wm.frog_quick_check_old:.2f} as evolved")
+            column.label(text="(lower is better)")
 
 
 # --- live updates and the viewport chart ----------------------------------------

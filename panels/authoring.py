@@ -32,7 +32,8 @@ class FROG_PT_model(FrogPanel, bpy.types.Panel):
         layout.prop(settings, "model_name")
         layout.prop(settings, "head")
         layout.prop(settings, "symmetric")
-        layout.prop(settings, "servo_limit")
+        # shorter than the properties' names, which the default sidebar width cuts
+        layout.prop(settings, "servo_limit", text="Servos")
         layout.operator("frog.create_paper_frog", icon="OUTLINER_OB_ARMATURE")
         layout.operator("frog.import_mjcf", icon="IMPORT")
         column = layout.column(align=True)
@@ -66,7 +67,7 @@ class FROG_PT_element(FrogPanel, bpy.types.Panel):
             layout.label(text=f"Ellipsoid semi-axes: {a:.1f}, {b:.1f}, {c:.1f} mm")
             layout.prop(props, "use_mass")
             layout.prop(props, "mass" if props.use_mass else "density")
-            layout.prop(props, "welded_to")
+            layout.prop(props, "welded_to", text="Weld To")  # "Welded To" is cut
         elif props.role == "JOINT":
             for name in ("parent_body", "child_body", "axis", "range_min", "range_max",
                          "initial_angle", "stiffness", "damping", "servo_torque"):

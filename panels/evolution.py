@@ -35,13 +35,15 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
         progress = context.window_manager.frog_progress
         layout.prop(settings, "control_mode")
         layout.prop(evolution, "algorithm")
-        layout.prop(evolution, "backend")
+        # shorter labels than the properties' names, which the default sidebar width cuts
+        layout.prop(evolution, "backend", text="Device")
         if evolution.backend == "warp" and not warp_installed():
             layout.label(text="MuJoCo Warp is not installed in Blender's Python", icon="ERROR")
         column = layout.column(align=True)
         for name in ("generations", "subpop_size", "trials_per_neuron", "hidden_units",
-                     "stagnation", "seed", "threads", "preview_every", "fps_mode"):
+                     "stagnation", "seed", "threads", "preview_every"):
             column.prop(evolution, name)
+        column.prop(evolution, "fps_mode", text="FPS")
         running = progress.state == "running"
         if running:
             layout.progress(
@@ -63,7 +65,7 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
                       f" {progress.diverged} diverged")
             if progress.message:
                 box.label(text=progress.message)
-        layout.prop(evolution, "run_folder")
+        layout.prop(evolution, "run_folder", text="Folder")
         row = layout.row(align=True)
         row.operator("frog.bake", icon="KEYFRAME_HLT")
         row.operator("frog.clear_bake", icon="X")
