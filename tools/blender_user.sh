@@ -4,6 +4,7 @@
 # that folder as Blender's user resources; with --xvfb, on a fresh X display.
 #
 # Usage: bash tools/blender_user.sh [--xvfb] CMD...
+# The X screen is $FROG_XVFB_SCREEN (default 1600x900x24).
 #
 # pytest for the program's Python comes from .blender-site/app (`make
 # blender-app-site`), which has neither mujoco nor cma: the add-on must use
@@ -31,7 +32,7 @@ if ((xvfb)); then
     # -displayfd: Xvfb picks a free display and writes its number once it listens
     fifo="$user/display"
     mkfifo "$fifo"
-    Xvfb -displayfd 4 -screen 0 1600x900x24 -nolisten tcp 4>"$fifo" >"$user/xvfb.log" 2>&1 &
+    Xvfb -displayfd 4 -screen 0 "${FROG_XVFB_SCREEN:-1600x900x24}" -nolisten tcp 4>"$fifo" >"$user/xvfb.log" 2>&1 &
     xvfb_pid=$!
     read -r display <"$fifo"
     export DISPLAY=":$display"
