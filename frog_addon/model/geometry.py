@@ -35,9 +35,9 @@ def norm(vector) -> np.ndarray:
 
 
 def matvec(matrix, vector) -> np.ndarray:
-    """matrix @ vector for one (N, M) matrix and an (M,) vector (no BLAS)."""
-    matrix = np.asarray(matrix, dtype=float)
-    return np.array([dot(row, vector) for row in matrix])
+    """matrix @ vector for one (N, M) matrix and an (M,) vector (no BLAS): each
+    row's `dot`, all rows at once (the same operations, so the same bits)."""
+    return dot(np.asarray(matrix, dtype=float), np.asarray(vector, dtype=float)[..., None, :])
 
 
 def normalized(vector) -> np.ndarray:
@@ -104,6 +104,13 @@ def rotate_each(quaternions, vector) -> np.ndarray:
 def to_local(frame_position, frame_quat, world_point) -> np.ndarray:
     """A world point in the coordinates of the frame (position, quaternion)."""
     return matvec(quat_to_matrix(frame_quat).T, np.asarray(world_point, float) - frame_position)
+
+
+def to_local_each(frame_position, frame_quat, world_points) -> np.ndarray:
+    """(P, 3) world points in the frame's coordinates: `to_local` of each, the
+    frame's matrix made once (the same operations, so the same bits)."""
+    offsets = np.asarray(world_points, float).reshape(-1, 3) - frame_position
+    return dot(quat_to_matrix(frame_quat).T, offsets[:, None, :])
 
 
 def quat_between_frames(parent_quat, child_quat) -> np.ndarray:

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -45,8 +46,10 @@ from ..model.geometry import dot, norm
 from ..model.muscle import muscle_force
 from ..model.spec import FrogSpec, HingeJoint, WrapCylinder
 from ..model.validation import ModelError, Problem, errors, validate
-from .mjcf import ProbeModel, build_probe, muscle_law
+from .mjcf import ProbeModel, build_probe, law_of, probe_of_muscles
 
+# progress(done, total): how far a long check is (the command line's bar)
+Progress = Callable[[int, int], None]
 # Angles sampled over a joint's range, its ends included.
 SWEEP_SAMPLES = 61
 # Angles per joint on a two-joint grid (the sign check of two-joint muscles).
@@ -266,12 +269,14 @@ class _Probe:
 
 
 def analyse(
-    spec: FrogSpec, joints: list[str] | None = None, two_joint_grids: bool = True
+    spec: FrogSpec, joints: list[str] | None = None, two_joint_grids: bool = True,
+    progress: Progress | None = None,
 ) -> Analysis:
     """The curves of `joints` (default: every hinge) and every sign flip of
     the muscles crossing them; without `two_joint_grids`, only the flips on
     the one-joint sweeps (the live panel's quicker look). Raises
-    validation.ModelError for a model `validate` rejects."""
+    validation.ModelError for a model `validate` rejects. `progress(done,
+    total)` is called after each joint's sweep and each joint pair's grid."""
     probe = build_probe(spec)
     sweeper = _Sweeper(probe)
     wanted = [j.name for j in spec.joints] if joints is None else list(joints)
@@ -279,10 +284,16 @@ def analyse(
         spec.joint(name)  # KeyError names an unknown joint
     crossings = {m.name: crossed_joints(spec, m) for m in spec.muscles}
     laws = {
-        m.name: muscle_law(spec, m.name, probe.natural_lengths_m[m.name]) for m in spec.muscles
+        m.name: law_of(m, probe.natural_lengths_m[m.name]) for m in spec.muscles
     }
     tendon_of = {m.name: probe.model.tendon(m.name).id for m in spec.muscles}
     servo = spec.control_mode == "skeleton"
+    pairs_of = _joint_pairs(spec, crossings, wanted) if two_joint_grids else {}
+    sharing: dict[tuple[str, str], list[str]] = {}
+    for muscle, pairs in pairs_of.items():
+        for pair in pairs:
+            sharing.setdefault(pair, []).append(muscle)
+    steps = len(wanted) + len(sharing)
     curves, flips = [], []
     for name in wanted:
         joint = spec.joint(name)
@@ -311,11 +322,11 @@ def analyse(
             flip = _first_flip(muscle, name, angles, arms[row])
             if flip is not None:
                 flips.append(flip)
-    for muscle in spec.muscles if two_joint_grids else ():
-        crossed = [j for j in crossings[muscle.name] if j in wanted]
-        for first, second in itertools.combinations(crossed, 2):
-            flips += _grid_flips(sweeper, spec, muscle.name, tendon_of[muscle.name], first, second,
-                                 already={(f.muscle, f.joint) for f in flips})
+        if progress is not None:
+            progress(len(curves), steps)
+    if two_joint_grids:
+        flips += _two_joint_flips(sweeper, spec, pairs_of, sharing, flips,
+                                  lambda done: progress and progress(len(wanted) + done, steps))
     return Analysis(spec.name, spec.control_mode, tuple(curves), tuple(flips))
 
 
@@ -354,37 +365,82 @@ def _first_flip(muscle, joint, angles, arms, other=None) -> SignFlip | None:
     )
 
 
-def _grid_flips(sweeper, spec, muscle, tendon, first, second, already):
-    """Flips of a muscle about two of its joints, swept together."""
-    flips = []
-    for joint, held in ((first, second), (second, first)):
-        if (muscle, joint) in already:
-            continue
-        probe = sweeper.probe([tendon], joint)
-        angles = np.linspace(*spec.joint(joint).range_rad, GRID_SAMPLES)
-        for held_angle in np.linspace(*spec.joint(held).range_rad, GRID_SAMPLES):
-            arms = np.zeros(len(angles))
-            sweeper.reset()
-            sweeper.set_angle(held, held_angle)
-            for column, angle in enumerate(angles):
-                sweeper.set_angle(joint, angle)
-                arms[column] = sweeper.measure(probe)[1][0]
-            flip = _first_flip(muscle, joint, angles, arms, other=(held, float(held_angle)))
-            if flip is not None:
-                flips.append(flip)
-                break
+def _joint_pairs(spec, crossings, wanted) -> dict[str, list[tuple[str, str]]]:
+    """Each muscle's pairs of the `wanted` joints it crosses, in the order of
+    its crossings."""
+    return {m.name: list(itertools.combinations([j for j in crossings[m.name] if j in wanted], 2))
+            for m in spec.muscles}
+
+
+def _two_joint_flips(sweeper, spec, pairs_of, sharing, flips, tick) -> list[SignFlip]:
+    """Each muscle's flips about two of its joints swept together: muscle by
+    muscle, joint pair by joint pair, each joint swept with the other held at
+    each of its grid angles, up to the first held angle where the arm flips;
+    a joint about which the muscle already flips is skipped. Each joint pair
+    is swept once for all the muscles crossing both, on a probe that holds
+    only their tendons (one measurement computes every tendon of its model):
+    the cost grows with the muscles, not with their square."""
+    found: dict[tuple[str, str, str], SignFlip | None] = {}
+    for done, ((first, second), muscles) in enumerate(sharing.items(), 1):
+        model = probe_of_muscles(spec, muscles)
+        pair_sweeper = _Sweeper(ProbeModel(model, sweeper.initial_qpos, {}, {}))
+        tendons = {m: model.tendon(m).id for m in muscles}
+        for joint, held in ((first, second), (second, first)):
+            found.update(_grid_flips(pair_sweeper, spec, muscles, tendons, joint, held))
+        tick(done)
+    already = {(f.muscle, f.joint) for f in flips}
+    two_joint = []
+    for muscle in spec.muscles:
+        for first, second in pairs_of[muscle.name]:
+            for joint, held in ((first, second), (second, first)):
+                if (muscle.name, joint) in already:
+                    continue
+                flip = found[muscle.name, joint, held]
+                if flip is not None:
+                    two_joint.append(flip)
+                    already.add((muscle.name, joint))
+    return two_joint
+
+
+def _grid_flips(sweeper, spec, muscles, tendon_of, joint, held):
+    """{(muscle, joint, held): its first flip about `joint` with `held` held at
+    each of its grid angles in turn, or None} for these muscles."""
+    probe = sweeper.probe([tendon_of[m] for m in muscles], joint)
+    angles = np.linspace(*spec.joint(joint).range_rad, GRID_SAMPLES)
+    found = dict.fromkeys(((m, joint, held) for m in muscles), None)
+    open_rows = list(range(len(muscles)))
+    for held_angle in np.linspace(*spec.joint(held).range_rad, GRID_SAMPLES):
+        arms = np.zeros((len(muscles), len(angles)))
         sweeper.reset()
-    return flips
+        sweeper.set_angle(held, held_angle)
+        for column, angle in enumerate(angles):
+            sweeper.set_angle(joint, angle)
+            arms[:, column] = sweeper.measure(probe)[1]
+        still_open = []
+        for row in open_rows:
+            flip = _first_flip(muscles[row], joint, angles, arms[row],
+                               other=(held, float(held_angle)))
+            if flip is None:
+                still_open.append(row)
+            else:
+                found[muscles[row], joint, held] = flip
+        open_rows = still_open
+        if not open_rows:
+            break
+    sweeper.reset()
+    return found
 
 
 # --- the checks ----------------------------------------------------------------
 
 
-def physics_problems(spec: FrogSpec, analysis: Analysis | None = None) -> list[Problem]:
+def physics_problems(
+    spec: FrogSpec, analysis: Analysis | None = None, progress: Progress | None = None
+) -> list[Problem]:
     """Errors for every muscle whose moment arm flips or nears zero, warnings
     for every joint much stronger one way than the other. `spec` must pass
     `validate`."""
-    analysis = analyse(spec) if analysis is None else analysis
+    analysis = analyse(spec, progress=progress) if analysis is None else analysis
     problems = [_flip_problem(flip) for flip in analysis.flips]
     for curves in analysis.joints:
         problem = _strength_problem(curves)
@@ -490,18 +546,18 @@ def _strength_problem(curves: JointCurves) -> Problem | None:
     )
 
 
-def validate_model(spec: FrogSpec) -> list[Problem]:
+def validate_model(spec: FrogSpec, progress: Progress | None = None) -> list[Problem]:
     """Every problem: `validation.validate`'s, and when it finds no error,
     the physics checks'. Warnings do not block export; errors do."""
     problems = validate(spec)
     if errors(problems):
         return problems
-    return problems + physics_problems(spec)
+    return problems + physics_problems(spec, progress=progress)
 
 
-def check_model(spec: FrogSpec) -> list[Problem]:
+def check_model(spec: FrogSpec, progress: Progress | None = None) -> list[Problem]:
     """Raise ModelError if the model has an error; else return its warnings."""
-    problems = validate_model(spec)
+    problems = validate_model(spec, progress)
     if errors(problems):
         raise ModelError(errors(problems))
     return problems

@@ -41,7 +41,7 @@ from __future__ import annotations
 import logging
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mujoco
@@ -50,9 +50,16 @@ import numpy as np
 from ..model import mjcf_names as names
 from ..model import portable_math
 from ..model.files import make_parent_folder, write_text
-from ..model.geometry import matvec, normalized, quat_between_frames, quat_to_matrix, to_local
+from ..model.geometry import (
+    matvec,
+    normalized,
+    quat_between_frames,
+    quat_to_matrix,
+    to_local,
+    to_local_each,
+)
 from ..model.muscle import MuscleLaw, actuator_force_range, affine_gain
-from ..model.spec import CONTROL_MODES, FrogSpec, mirror_name, side_of_name
+from ..model.spec import CONTROL_MODES, FrogSpec, VirtualMuscle, mirror_name, side_of_name
 from ..model.validation import check
 
 # Pull of a stretched muscle, as a multiple of U, when the muscle leaves
@@ -223,7 +230,12 @@ def light_angles(position_in_eye_frame) -> np.ndarray:
 
 
 def muscle_law(spec: FrogSpec, muscle_name: str, natural_length_m: float) -> MuscleLaw:
-    muscle = spec.muscle(muscle_name)
+    return law_of(spec.muscle(muscle_name), natural_length_m)
+
+
+def law_of(muscle: VirtualMuscle, natural_length_m: float) -> MuscleLaw:
+    """`muscle_law` of a muscle at hand (a loop over every muscle must not look
+    each one up by name: that would grow with the square of their number)."""
     max_pull = muscle.max_pull_n
     if max_pull is None:
         max_pull = DEFAULT_MAX_PULL_PER_U * muscle.max_force_n
@@ -310,6 +322,16 @@ def build_probe(spec: FrogSpec) -> ProbeModel:
         for name, (positive, negative) in measured.servo_lines.items()
     }
     return ProbeModel(probe, measured.key_qpos, measured.natural_lengths_m, ranges)
+
+
+def probe_of_muscles(spec: FrogSpec, muscles) -> mujoco.MjModel:
+    """The probe's model (build_probe) with only these muscles' tendons: the
+    same bodies, joints and qpos layout, so the same tendon lengths and moment
+    arms for them, at a cost that grows with them alone. `spec` must pass
+    `check` (not repeated here)."""
+    wanted = set(muscles)
+    subset = replace(spec, muscles=[m for m in spec.muscles if m.name in wanted])
+    return _compile(_Writer(subset, PHYSICS["muscle"], substeps(subset, "muscle")).write("probe"))
 
 
 def write_mjcf(compiled: CompiledFrog, path) -> Path:
@@ -585,9 +607,11 @@ class _Writer:
                     size="0.005",
                     rgba="0.1 0.1 0.1 1",
                 )
-        for site_name, world_point in self.sites_by_body[name]:
+        sites = self.sites_by_body[name]
+        local_points = to_local_each(position, quat, [point for _, point in sites])
+        for (site_name, _), local_point in zip(sites, local_points, strict=True):
             ET.SubElement(
-                element, "site", name=site_name, pos=_fmt(to_local(position, quat, world_point)),
+                element, "site", name=site_name, pos=_fmt(local_point),
                 size="0.002", rgba="0.8 0.2 0.2 1", group="4",
             )
         for wrap_name, side_name, wrap in self.wraps_by_body[name]:
@@ -646,7 +670,7 @@ class _Writer:
     def _write_muscle_actuators(self, root, measured):
         actuator = ET.SubElement(root, "actuator")
         for muscle in self.spec.muscles:
-            law = muscle_law(self.spec, muscle.name, measured.natural_lengths_m[muscle.name])
+            law = law_of(muscle, measured.natural_lengths_m[muscle.name])
             ET.SubElement(
                 actuator, "general", name=muscle.name, tendon=muscle.name,
                 gaintype="affine", gainprm=_fmt(affine_gain(law)), biastype="none",

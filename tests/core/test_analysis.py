@@ -283,3 +283,53 @@ def test_the_suggested_wrap_removes_a_flip_and_says_why_it_cannot():
                                                      position_m=(-0.03, 0.0, 0.1))
     with pytest.raises(ValueError, match="runs through joint 'elbow'"):
         analysis.suggested_wrap(through, "biceps")
+
+
+def copies_of_the_paper_frogs_muscles(copies: int):
+    """The paper frog with every muscle there `copies` times (renamed, the
+    same path): a model whose muscle count grows while its joints stay."""
+    spec = paper_frog()
+    muscles = []
+    for k in range(copies):
+        for muscle in paper_frog().muscles:
+            stem, side = muscle.name.rsplit(".", 1)
+            name = muscle.name if k == 0 else f"{stem}_{k}.{side}"
+            muscles.append(dataclasses.replace(muscle, name=name))
+    spec.muscles = muscles
+    return spec
+
+
+def test_the_analysis_does_three_times_the_work_for_three_times_the_muscles(monkeypatch):
+    """The work is the tendons computed: each measurement (MuJoCo's kinematics
+    and tendons) computes every tendon of its model. With three times the
+    muscles there are as many measurements, each of three times the tendons:
+    every joint and joint pair is swept once for all the muscles it concerns,
+    not once per muscle (which made it grow with their square)."""
+    tendons_computed = []
+    measure = analysis._Sweeper.measure
+
+    def counted(self, probe):
+        tendons_computed.append(self.model.ntendon)
+        return measure(self, probe)
+
+    monkeypatch.setattr(analysis._Sweeper, "measure", counted)
+    measurements, work = [], []
+    for copies in (1, 3):
+        tendons_computed.clear()
+        report = analysis.analyse(copies_of_the_paper_frogs_muscles(copies))
+        assert report.flips == ()
+        measurements.append(len(tendons_computed))
+        work.append(sum(tendons_computed))
+    assert measurements[0] == measurements[1], measurements
+    assert work[1] == 3 * work[0], work
+
+
+def test_the_analysis_reports_its_progress_a_sweep_at_a_time():
+    """What the command line's progress bar shows: one step per joint swept
+    and per joint pair swept together, up to the total."""
+    spec = paper_frog()
+    steps = []
+    analysis.analyse(spec, progress=lambda done, total: steps.append((done, total)))
+    total = steps[-1][1]
+    assert steps == [(done, total) for done in range(1, total + 1)]
+    assert total > len(spec.joints)  # the two-joint muscles' grids too

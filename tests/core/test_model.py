@@ -413,6 +413,20 @@ def test_cli_reports_unreadable_files(tmp_path, capsys):
     assert "exactly one of --preset" in capsys.readouterr().err
 
 
+def test_a_fifo_a_device_or_a_folder_as_the_model_file_is_an_error_line(tmp_path, capsys):
+    """Not a hang (a FIFO no one writes to) nor a MemoryError (/dev/zero)."""
+    fifo = tmp_path / "model.json"
+    os.mkfifo(fifo)
+    for path, kind in ((fifo, "a FIFO, not a regular file"),
+                       ("/dev/zero", "a character device, not a regular file"),
+                       (tmp_path, "cannot read the file: Is a directory")):
+        assert main(["validate", str(path)]) == 2
+        assert kind in capsys.readouterr().err
+        assert main(["export", "--spec", str(path), "-o", str(tmp_path / "x.xml")]) == 2
+        assert kind in capsys.readouterr().err
+    assert not (tmp_path / "x.xml").exists()
+
+
 def test_cli_export_targets_it_cannot_write_are_one_error_line(tmp_path, capsys, monkeypatch):
     a_file = tmp_path / "frog.json"
     a_file.write_text("{}")
