@@ -84,13 +84,54 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--spec", type=path_argument, help="a model saved as JSON")
 
 
+# A model with this many muscles takes seconds to check and export (about a
+# second per thousand muscles on 2 cores, lab/bench_scaling_muscles.py): a
+# progress bar on stderr says so.
+LONG_CHECK_MUSCLES = 1000
+
+
+class _CheckProgress:
+    """The moment-arm checks' progress (one step a joint or joint pair) as a
+    tqdm bar, or a line a step where tqdm is missing; nothing for a small model."""
+
+    def __init__(self, spec, what: str):
+        self.bar = self.what = None
+        if len(spec.muscles) < LONG_CHECK_MUSCLES:
+            return
+        self.what = f"{what} ({len(spec.muscles)} muscles)"
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return
+        self.bar = tqdm(desc=self.what, unit="sweep", file=sys.stderr)
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is not None:
+            self.bar.total = total
+            self.bar.update(done - self.bar.n)
+        elif self.what is not None:
+            print(f"{self.what}: {done}/{total} sweeps", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _export(arguments) -> int:
     from ..sim.analysis import check_model
     from ..sim.mjcf import build_model, write_mjcf
 
     spec = spec_from_arguments(arguments)
-    for warning in check_model(spec):
+    progress = _CheckProgress(spec, "checking")
+    try:
+        warnings = check_model(spec, progress)
+    finally:
+        progress.close()
+    for warning in warnings:
         print(f"  - {warning}", file=sys.stderr)
+    if len(spec.muscles) >= LONG_CHECK_MUSCLES:
+        print(f"writing and compiling the MJCF of {len(spec.muscles)} muscles",
+              file=sys.stderr, flush=True)
     compiled = build_model(spec, arguments.mode)
     path = write_mjcf(compiled, arguments.output)
     model = compiled.model
@@ -115,7 +156,11 @@ def _validate(arguments) -> int:
     from ..sim.analysis import validate_model
 
     spec = load_spec(arguments.file)
-    problems = validate_model(spec)
+    progress = _CheckProgress(spec, "validating")
+    try:
+        problems = validate_model(spec, progress)
+    finally:
+        progress.close()
     if problems:
         print(f"{arguments.file}: {len(problems)} problem(s):", file=sys.stderr)
         print(problem_lines(problems), file=sys.stderr)
