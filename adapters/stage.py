@@ -7,15 +7,19 @@ A checker floor (10 cm tiles, so that a jump's length reads against it),
 the bodies' contact shadow straight below them (so that a jump's height
 reads as the gap between frog and shadow; a geometry-nodes projection, cheap
 in every engine), a sun (soft shadows in EEVEE and Cycles), a glowing marker
-where the light source stands, a sky-coloured world, a camera (the scene's camera)
+where the light source stands, a sky-coloured world, a camera (the scene's
+camera: by default keyed at every frame to follow the head's path, smoothed,
+the frog a good part of the picture; or a still one framing the whole path)
 and a small stamp of time and fitness. Colours are object colours, which
 Workbench shows directly (shading by object colour) and every material here
 reads (Object Info > Color), so the muscles' baked colour (grey at rest, red
 or blue as they pull) shows in either engine.
 
-Everything lives in the collection `frog_stage` and is rebuilt on each call,
-so setting up twice leaves one stage; the frog's own objects only get the
-stage's material when they have none.
+Everything but the camera lives in the collection `frog_stage` and is rebuilt
+on each call, so setting up twice leaves one stage; the camera is the scene's
+own (`ensure_camera` gives every scene the add-on makes one, so that F12
+renders it). The frog's own objects only get the stage's material when they
+have none.
 """
 
 import math
@@ -23,12 +27,15 @@ import math
 import bmesh
 import bpy
 import mathutils
+import numpy as np
 
 from .blender_to_core import frog_objects, metres_per_unit
-from .core_to_blender import head_paths
+from .core_to_blender import fill_fcurve, head_paths, object_fcurves
 
 STAGE_COLLECTION = "frog_stage"
 CAMERA_NAME = "frog_camera"
+CAMERA_MARK = "frog_camera"  # custom property marking a scene's camera the add-on made
+CAMERA_ACTION = "frog_camera:follow"
 MARKER_NAME = "frog_light_marker"
 SUN_NAME = "frog_sun"
 SHADOW_NAME = "frog_contact_shadow"
@@ -47,6 +54,20 @@ MARKER_RADIUS_M = 0.1
 MARGIN_M = 0.15  # about a frog's length around the head's path
 RESOLUTION = (1280, 720)
 
+# the follow camera: the picture's width at the frog, in frog lengths
+FOLLOW_WIDTH_LENGTHS = 3.5
+FOLLOW_SMOOTHING_S = 0.5  # the head's path averaged over this long: no jolt at each hop
+# the light within this many frog lengths of the frog: the camera frames both
+LIGHT_NEAR_LENGTHS = 8.0
+FIELD_OF_VIEW_DEG = 40.0
+
+FRAMINGS = (
+    ("FOLLOW", "Follow the Frog",
+     "The camera follows the head's baked path (smoothed), the frog filling a good part of"
+     " the picture, the light's marker in view when it is near"),
+    ("WHOLE_PATH", "Whole Path", "A still camera framing the whole path and the light"),
+)
+
 VIEWS = (
     ("TOWARDS_LIGHT", "Towards the Light",
      "From behind the frog's right, the light source ahead in the picture"),
@@ -61,9 +82,10 @@ def eevee_engine() -> str:
 
 
 def set_up_stage(context, view="TOWARDS_LIGHT", engine="BLENDER_WORKBENCH",
-                 resolution=RESOLUTION):
+                 resolution=RESOLUTION, framing="FOLLOW"):
     """Build (or rebuild) the stage around the baked head path and make it the
-    scene's way of rendering: engine, resolution (at the scene's fps), camera.
+    scene's way of rendering: engine, resolution (at the scene's fps), camera
+    (following the frog, or framing the whole path: `framing`, FRAMINGS).
     Returns the camera. Needs a baked head path (core_to_blender.head_paths)."""
     scene = context.scene
     scale = metres_per_unit(scene)
@@ -85,10 +107,185 @@ def set_up_stage(context, view="TOWARDS_LIGHT", engine="BLENDER_WORKBENCH",
         build_marker(collection, light, MARKER_RADIUS_M / scale)
     set_world(scene)
     give_materials(scene)
-    camera = frame_camera(collection, low, high, light, view, resolution[0] / resolution[1])
+    aspect = resolution[0] / resolution[1]
+    camera = scene_camera(scene)
+    if framing == "FOLLOW":
+        follow_camera(scene, camera, light, view, aspect)
+    else:
+        if camera.animation_data is not None:
+            camera.animation_data.action = None  # a still camera
+        frame_camera(camera, low, high, light, view, aspect)
     scene.camera = camera
     set_render_settings(scene, engine, resolution)
     return camera
+
+
+def scene_camera(scene):
+    """The camera the add-on made for `scene` (its scene camera, marked), or
+    a new one linked to the scene, made its camera. One a scene: the stage's
+    collection may be shared, a camera's motion is its scene's."""
+    camera = scene.camera
+    if camera is None or not camera.get(CAMERA_MARK):
+        camera = bpy.data.objects.new(CAMERA_NAME, bpy.data.cameras.new(CAMERA_NAME))
+        camera[CAMERA_MARK] = True
+        scene.collection.objects.link(camera)
+        scene.camera = camera
+    return camera
+
+
+def ensure_camera(scene):
+    """Give a scene with no camera one that frames its frog as it stands, so
+    that F12 renders it (Render Jump later makes it follow the jump). A scene
+    with a camera, or with no frog, is left alone."""
+    if scene.camera is not None:
+        return scene.camera
+    bodies = frog_objects(scene, "BODY")
+    if not bodies:
+        return None
+    centre, length = creature_extent(bodies)
+    camera = scene_camera(scene)
+    direction = view_direction("TOWARDS_LIGHT", forward_direction(scene, centre))
+    aim_camera(camera, centre, direction, FOLLOW_WIDTH_LENGTHS * length, view="TOWARDS_LIGHT")
+    camera.data.clip_start = 0.01 * length
+    camera.data.clip_end = 1000.0 * length
+    return camera
+
+
+def creature_extent(bodies):
+    """The centre of the bodies' box where they are now, and the frog's
+    length (the box's longest side), in scene units."""
+    corners = [body.matrix_world @ mathutils.Vector(corner)
+               for body in bodies for corner in body.bound_box]
+    low = mathutils.Vector([min(c[i] for c in corners) for i in range(3)])
+    high = mathutils.Vector([max(c[i] for c in corners) for i in range(3)])
+    return 0.5 * (low + high), max(high - low)
+
+
+def forward_direction(scene, start):
+    """Horizontal unit vector from `start` towards the frog's light (+x without one)."""
+    lights = frog_objects(scene, "LIGHT")
+    if lights:
+        ahead = lights[0].matrix_world.translation - start
+        ahead.z = 0.0
+        if ahead.length > 1e-9:
+            return ahead.normalized()
+    return mathutils.Vector((1.0, 0.0, 0.0))
+
+
+def view_direction(view, forward):
+    """From the frog towards the camera, for a view (VIEWS): the frog faces
+    `forward`, its right is forward x up."""
+    up = mathutils.Vector((0.0, 0.0, 1.0))
+    right = forward.cross(up)
+    if view == "SIDE":
+        return right
+    if view == "THREE_QUARTER":
+        return (0.6 * forward + 1.0 * right + 0.7 * up).normalized()
+    return (-1.15 * forward + 0.95 * right + 0.62 * up).normalized()  # TOWARDS_LIGHT
+
+
+def aim_camera(camera, look, direction, width, view):
+    """Put the still camera where it sees `look` from `direction`, the picture
+    `width` wide (scene units) at `look`."""
+    location, rotation = camera_pose(look, direction, width, view)
+    set_lens(camera.data, view, width)
+    camera.rotation_mode = "QUATERNION"
+    camera.location = location
+    camera.rotation_quaternion = rotation
+
+
+def set_lens(data, view, width):
+    data.sensor_fit = "HORIZONTAL"
+    if view == "SIDE":
+        data.type = "ORTHO"
+        data.ortho_scale = width
+    else:
+        data.type = "PERSP"
+        data.angle = math.radians(FIELD_OF_VIEW_DEG)
+
+
+def camera_pose(look, direction, width, view):
+    """(location, rotation quaternion) of a camera seeing `look` from
+    `direction`, `width` wide there."""
+    if view == "SIDE":  # orthographic: the distance only keeps the frog in front
+        distance = 4.0 * width
+    else:
+        distance = 0.5 * width / math.tan(0.5 * math.radians(FIELD_OF_VIEW_DEG))
+    location = look + direction * distance
+    rotation = (look - location).to_track_quat("-Z", "Y")
+    return location, rotation
+
+
+def head_track(scene):
+    """The frames of the scene and, at each, the mean of its baked head
+    paths (scene units): the path's samples spread over the frames."""
+    frames = np.arange(scene.frame_start, scene.frame_end + 1, dtype=float)
+    tracks = []
+    for obj in head_paths(scene):
+        points = np.array([tuple(obj.matrix_world @ mathutils.Vector(p.co[:3]))
+                           for p in obj.data.splines[0].points])
+        where = np.linspace(0.0, len(points) - 1.0, len(frames))
+        samples = np.arange(len(points), dtype=float)
+        tracks.append(np.stack([np.interp(where, samples, points[:, axis])
+                                for axis in range(3)], axis=1))
+    return frames, np.mean(tracks, axis=0)
+
+
+def smoothed(track, window):
+    """A moving average of `track` (F, 3) over `window` frames, the ends held."""
+    window = max(1, int(window) | 1)  # odd: centred
+    half = window // 2
+    padded = np.concatenate([np.repeat(track[:1], half, axis=0), track,
+                             np.repeat(track[-1:], half, axis=0)])
+    kernel = np.ones(window) / window
+    return np.stack([np.convolve(padded[:, axis], kernel, mode="valid")
+                     for axis in range(track.shape[1])], axis=1)
+
+
+def follow_camera(scene, camera, light, view, aspect):
+    """Key the camera at every frame: it follows the head's path, smoothed
+    over FOLLOW_SMOOTHING_S, the picture FOLLOW_WIDTH_LENGTHS frog lengths
+    wide at the frog; when the light comes within LIGHT_NEAR_LENGTHS, the
+    camera turns towards it and widens until both are in the picture."""
+    frames, track = head_track(scene)
+    saved_frame = scene.frame_current
+    scene.frame_set(scene.frame_start)
+    centre, length = creature_extent(frog_objects(scene, "BODY"))
+    scene.frame_set(saved_frame)
+    # the frog's middle, not its head, is what the picture centres
+    track = track + (np.asarray(centre) - track[0])
+    fps = scene.render.fps / scene.render.fps_base
+    track = smoothed(track, FOLLOW_SMOOTHING_S * fps)
+    base_width = FOLLOW_WIDTH_LENGTHS * length
+    direction = view_direction(view, forward_direction(scene, mathutils.Vector(track[0])))
+    locations, rotations, widths = [], [], []
+    previous = None
+    for point in track:
+        look = mathutils.Vector(point)
+        width = base_width
+        if light is not None and view != "SIDE":  # from the side the light is in line
+            gap = (light - look).length
+            near = min(1.0, max(0.0, (LIGHT_NEAR_LENGTHS * length - gap) / (0.5 * length)))
+            if near > 0.0:  # both in the picture: aim between them, wide enough for both
+                look = look + 0.5 * near * (light - look)
+                width = max(width, base_width + near * (1.6 * gap * max(1.0, 1.0 / aspect)))
+        location, rotation = camera_pose(look, direction, width, view)
+        if previous is not None and previous.dot(rotation) < 0.0:
+            rotation = -rotation  # the nearer of q and -q: keys never spin the long way
+        previous = rotation
+        locations.append(tuple(location))
+        rotations.append(tuple(rotation))
+        widths.append(width)
+    set_lens(camera.data, view, widths[0])
+    camera.rotation_mode = "QUATERNION"
+    fcurves = object_fcurves(camera, CAMERA_ACTION)
+    locations, rotations = np.array(locations), np.array(rotations)
+    for axis in range(3):
+        fill_fcurve(fcurves, "location", axis, frames, locations[:, axis])
+    for axis in range(4):
+        fill_fcurve(fcurves, "rotation_quaternion", axis, frames, rotations[:, axis])
+    camera.data.clip_start = 0.01 * length
+    camera.data.clip_end = 1000.0 * max(max(widths), length)
 
 
 def stage_collection(scene):
@@ -99,7 +296,7 @@ def stage_collection(scene):
     if collection.name not in scene.collection.children:
         scene.collection.children.link(collection)
     for obj in list(collection.objects):
-        if obj.name == CAMERA_NAME:
+        if obj.type == "CAMERA":
             continue  # kept: a camera a user adjusted keeps its data block and lens
         data = obj.data
         bpy.data.objects.remove(obj)
@@ -249,17 +446,9 @@ def give_materials(scene):
             obj.data.materials.append(shared)
 
 
-def frame_camera(collection, low, high, light, view, aspect):
-    """The stage's camera framing the box (low, high), and for TOWARDS_LIGHT
-    the light source too."""
-    camera = bpy.data.objects.get(CAMERA_NAME)
-    if camera is None:
-        camera = bpy.data.objects.new(CAMERA_NAME, bpy.data.cameras.new(CAMERA_NAME))
-    for user in list(camera.users_collection):
-        if user != collection:
-            user.objects.unlink(camera)
-    if camera.name not in collection.objects:
-        collection.objects.link(camera)
+def frame_camera(camera, low, high, light, view, aspect):
+    """The still camera framing the box (low, high), and for TOWARDS_LIGHT
+    the light source too: the whole path."""
     data = camera.data
     centre = 0.5 * (low + high)
     size = high - low

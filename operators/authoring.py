@@ -16,7 +16,7 @@ import mathutils
 from bpy.props import EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from ..adapters import blender_to_core, core_to_blender
+from ..adapters import blender_to_core, core_to_blender, stage
 from ..frog_addon.model import mirror as core_mirror
 from ..frog_addon.model.spec import (
     Eye,
@@ -505,12 +505,31 @@ def build_into_scene(operator, context, spec):
     except core_to_blender.NameTaken as error:
         operator.report({"ERROR"}, str(error))
         return {"CANCELLED"}
+    stage.ensure_camera(context.scene)
+    frame_in_views(context, objects.values())
     operator.report(
         {"INFO"},
         f"{spec.name}: {len(spec.bodies)} bodies, {len(spec.joints)} joints,"
         f" {len(spec.muscles)} muscles ({len(objects)} objects)",
     )
     return {"FINISHED"}
+
+
+def frame_in_views(context, objects):
+    """Centre the window's 3D views on `objects` (their boxes), at a distance
+    that shows them whole; no 3D view (background mode): nothing."""
+    screen = context.screen
+    objects = [o for o in objects if o.type in ("MESH", "CURVE")]
+    if screen is None or not objects:
+        return
+    context.view_layer.update()
+    centre, length = stage.creature_extent(objects)
+    for area in screen.areas:
+        if area.type == "VIEW_3D":
+            view = area.spaces.active.region_3d
+            view.view_location = centre
+            view.view_distance = 2.0 * length
+            area.tag_redraw()
 
 
 class FROG_OT_validate(bpy.types.Operator):

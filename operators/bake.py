@@ -13,7 +13,7 @@ operator's error, with the core's message, and nothing is baked.
 import bpy
 from bpy.props import StringProperty
 
-from ..adapters import blender_to_core, core_to_blender
+from ..adapters import blender_to_core, core_to_blender, stage
 
 # What reading a run folder raises for a user's file (the message names it):
 # RunFolderError, TrajectoryFormatError, SpecFormatError and ModelError are
@@ -53,6 +53,7 @@ class FROG_OT_bake(bpy.types.Operator):
         except (core_to_blender.BakeError, *RUN_FOLDER_ERRORS) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        stage.ensure_camera(context.scene)
         self.report({"INFO"}, f"Baked {summary['bodies']} bodies and {summary['muscles']}"
                     f" muscles over {summary['frames']} frames (fitness {trajectory.fitness:.2f})")
         from ..frog_addon.sim.metrics import implausible_speed_message
@@ -114,6 +115,7 @@ class FROG_OT_bake_comparison(bpy.types.Operator):
                     head_path_name=f"{prefix}{core_to_blender.HEAD_PATH_NAME}",
                 )
             summaries.append(f"{mode} {trajectory.fitness:.1f}")
+        stage.ensure_camera(scene)
         if context.window is not None:
             context.window.scene = scene
         self.report({"INFO"}, f"Scene '{scene.name}': fitness {', '.join(summaries)}"

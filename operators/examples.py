@@ -12,11 +12,12 @@ from pathlib import Path
 import bpy
 from bpy.props import EnumProperty, StringProperty
 
-from ..adapters import core_to_blender
+from ..adapters import core_to_blender, stage
 from ..frog_addon.evolve.example_runs import ExampleError, load_example, shipped_examples
 from ..frog_addon.evolve.trajectory import relabelled_trajectory
 from ..frog_addon.model.spec import relabelled
 from ..frog_addon.sim.metrics import episode_metrics
+from .authoring import frame_in_views
 
 NO_EXAMPLE = "NONE"
 # Blender keeps only pointers to a dynamic enum's strings: the list must live on.
@@ -77,8 +78,11 @@ class FROG_OT_load_example_run(bpy.types.Operator):
                 bpy.context, trajectory, spec, "SET_60",
                 head_path_name=f"{example.name}/{core_to_blender.HEAD_PATH_NAME}",
             )
+        stage.ensure_camera(scene)
         if context.window is not None:
             context.window.scene = scene
+            with context.temp_override(scene=scene):
+                frame_in_views(bpy.context, scene.objects)
         metrics = episode_metrics(trajectory)
         self.report({"INFO"}, f"Scene '{scene.name}': {example.description}; fitness"
                     f" {trajectory.fitness:.2f} (as recorded), {metrics.jumps} jumps, head"

@@ -40,6 +40,7 @@ class FROG_OT_render_animation(bpy.types.Operator):
         default="VIDEO",
     )
     view: EnumProperty(name="View", items=stage.VIEWS, default="TOWARDS_LIGHT")
+    framing: EnumProperty(name="Framing", items=stage.FRAMINGS, default="FOLLOW")
     engine: EnumProperty(name="Engine", items=ENGINES, default="BLENDER_WORKBENCH")
     resolution_x: IntProperty(name="Width", default=stage.RESOLUTION[0], min=16)
     resolution_y: IntProperty(name="Height", default=stage.RESOLUTION[1], min=16)
@@ -56,7 +57,8 @@ class FROG_OT_render_animation(bpy.types.Operator):
             self.report({"ERROR"}, "This Blender has no FFmpeg; render PNG frames instead")
             return {"CANCELLED"}
         engine = stage.eevee_engine() if self.engine == "EEVEE" else self.engine
-        stage.set_up_stage(context, self.view, engine, (self.resolution_x, self.resolution_y))
+        stage.set_up_stage(context, self.view, engine, (self.resolution_x, self.resolution_y),
+                           self.framing)
         try:
             written = render_frames(context, self.filepath, self.output, self.frame_step)
         except OSError as error:

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import bpy
 
-from ..adapters import core_to_blender
+from ..adapters import core_to_blender, stage
 from . import undo
 
 TIMER_INTERVAL_S = 0.05
@@ -219,6 +219,7 @@ class EvolutionSession:
                     next(baking.steps)
         except StopIteration:
             self.baking = None
+            stage.ensure_camera(scene)  # the live scene renders with F12 too
             if undo.data_block_counts() != baking.counts:
                 undo.push_step("Frog preview")
         except core_to_blender.BakeError as error:

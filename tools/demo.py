@@ -17,7 +17,7 @@
    every 2nd frame at 30 fps), a still of the frame where the head is
    highest (half size), and plots its head's trajectory, side view, like the
    paper's Fig. 3, so that the viewer sees the repeated jumps at once; saves
-   the .blend with both scenes;
+   the .blend with both scenes and checks that F12 renders each of them;
 5. prints the folder holding the outputs.
 
 The add-on is loaded from this checkout (tools/checkout.py, as the Blender
@@ -67,9 +67,27 @@ def render_still(scene, frame, path):
     scene.frame_set(frame)
     render.filepath, render.resolution_percentage = str(path), 50
     try:
-        bpy.ops.render.render(write_still=True)
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     finally:
         render.filepath, render.resolution_percentage = saved
+
+
+def f12_checked(out):
+    """Every scene of the saved file renders as F12 would (its own camera and
+    settings; a tenth of the size, for speed), or the demo stops saying which."""
+    import bpy
+
+    for index, scene in enumerate(bpy.data.scenes):
+        if scene.camera is None:
+            raise SystemExit(f"demo: scene {scene.name!r} has no camera: F12 cannot render it")
+        render = scene.render
+        saved = render.filepath, render.resolution_percentage
+        render.filepath, render.resolution_percentage = str(out / f"f12_scene{index}.png"), 10
+        try:
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+        finally:
+            render.filepath, render.resolution_percentage = saved
+        print(f"demo: F12 renders scene {scene.name!r} (camera {scene.camera.name})", flush=True)
 
 
 def main(argv=None):
@@ -170,6 +188,7 @@ def main(argv=None):
     render_still(example_scene,
                  example_scene.frame_start + int(trajectory.head_position_m[:, 2].argmax()), still)
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    f12_checked(out)
     longest_stall_ms = progress.longest_stall_ms
     addon.unregister()
 

@@ -338,21 +338,20 @@ def test_the_saved_file_renders_the_stage_as_it_is(addon, tmp_path):
     stage = load_addon().adapters.stage
     scene = tiny_frog(tmp_path, generations=1)
     assert bpy.ops.frog.evolve_start(name="stage") == {"FINISHED"}
-    assert bpy.ops.frog.render_animation(
-        filepath=str(tmp_path / "frames"), output="PNG", resolution_x=320, resolution_y=180,
-        frame_step=100) == {"FINISHED"}
-    assert bpy.ops.frog.render_animation(  # twice: one stage, not two
-        filepath=str(tmp_path / "frames"), output="PNG", resolution_x=320, resolution_y=180,
-        frame_step=100) == {"FINISHED"}
+    for _ in range(2):  # twice: one stage, not two
+        assert bpy.ops.frog.render_animation(
+            filepath=str(tmp_path / "frames"), output="PNG", resolution_x=320,
+            resolution_y=180, frame_step=100, framing="WHOLE_PATH") == {"FINISHED"}
     assert sorted(o.name for o in bpy.data.collections[stage.STAGE_COLLECTION].objects) == sorted(
-        [stage.CAMERA_NAME, stage.MARKER_NAME, stage.SUN_NAME, stage.SHADOW_NAME,
-         *stage.FLOOR_NAMES])
+        [stage.MARKER_NAME, stage.SUN_NAME, stage.SHADOW_NAME, *stage.FLOOR_NAMES])
+    assert [o.name for o in bpy.data.objects if o.type == "CAMERA"] == [stage.CAMERA_NAME]
     path = tmp_path / "staged.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(path))
     bpy.ops.wm.read_homefile(use_empty=True)
     bpy.ops.wm.open_mainfile(filepath=str(path))
     scene = bpy.context.scene
     assert scene.camera is not None and scene.camera.name == stage.CAMERA_NAME
+    assert scene.camera.get(stage.CAMERA_MARK)
     scene.frame_set(scene.frame_start)
     scene.render.filepath = str(tmp_path / "f12.png")
     assert bpy.ops.render.render(write_still=True) == {"FINISHED"}
@@ -410,6 +409,7 @@ def test_the_best_skeleton_and_muscle_frogs_baked_side_by_side(addon, tmp_path):
         expected.y += side * 0.2
         assert (torso.matrix_world.translation - expected).length < 1e-5
         assert scene.objects.get(f"{mode}/frog_head_path") is not None
+    assert scene.camera is not None  # F12 renders the comparison
     # baking the comparison again replaces it
     actions = len(bpy.data.actions)
     assert bpy.ops.frog.bake_comparison(
