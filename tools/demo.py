@@ -73,20 +73,22 @@ def render_still(scene, frame, path):
 
 
 def f12_checked(out):
-    """Every scene of the saved file renders as F12 would (its own camera and
-    settings; a tenth of the size, for speed), or the demo stops saying which."""
+    """Every scene of the saved file renders as F12 would (its own camera,
+    engine and settings; for speed a tenth of the size and, in EEVEE, one
+    sample: 64 take minutes on a CPU), or the demo stops saying which."""
     import bpy
 
     for index, scene in enumerate(bpy.data.scenes):
         if scene.camera is None:
             raise SystemExit(f"demo: scene {scene.name!r} has no camera: F12 cannot render it")
         render = scene.render
-        saved = render.filepath, render.resolution_percentage
+        saved = render.filepath, render.resolution_percentage, scene.eevee.taa_render_samples
         render.filepath, render.resolution_percentage = str(out / f"f12_scene{index}.png"), 10
+        scene.eevee.taa_render_samples = 1
         try:
             bpy.ops.render.render(write_still=True, scene=scene.name)
         finally:
-            render.filepath, render.resolution_percentage = saved
+            render.filepath, render.resolution_percentage, scene.eevee.taa_render_samples = saved
         print(f"demo: F12 renders scene {scene.name!r} (camera {scene.camera.name})", flush=True)
 
 

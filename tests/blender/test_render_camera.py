@@ -58,6 +58,8 @@ def test_the_frog_fills_at_least_3_percent_of_every_frame_of_the_default_render(
     shares = [frog_share(scene, tmp_path, frame)
               for frame in range(scene.frame_start, scene.frame_end + 1)]
     assert len(shares) == 201
+    print(f"frog's share of the frame over {len(shares)} frames: min {min(shares):.2%},"
+          f" median {float(np.median(shares)):.2%}, max {max(shares):.2%}")
     assert min(shares) >= 0.03, (min(shares), int(np.argmin(shares)))
 
 
