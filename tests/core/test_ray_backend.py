@@ -6,10 +6,10 @@ last test, the lost cluster, kills it. Each cluster runs in its own
 process group, which is killed at the end (never `ray stop`, which would stop
 every Ray on the machine). The test clusters run without token authentication
 (RAY_AUTH_MODE=disabled): Ray reads the mode when it is imported, which in
-this process happens at collection. They are started on 127.0.0.1, but
-outside Ray's one-machine mode (which this process, joining them, would need
-too) Ray advertises and listens on the machine's network address: the
-project's own starts are on loopback only (test_ray_loopback.py).
+this process happens at collection. They listen on loopback only, in Ray's
+one-machine mode (RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0, as
+examples/ray_cluster.sh; test_ray_loopback.py checks the sockets): without a
+token, a local user could reach them while the tests run, nobody else.
 Both venvs' requirements pin Ray, so these tests run on both Blender lines.
 """
 
@@ -32,6 +32,7 @@ import pytest
 # `make setup`), so the import fails this module instead of skipping it.
 import ray
 from frogs import assert_same_run, comparable, short_frog
+from ray._private import ray_constants
 
 from frog_addon.evolve.ray_backend import RayBackend, chunk_bounds, connect
 from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun, RunSettings
@@ -65,7 +66,8 @@ class LoopbackCluster:
     def __init__(self, temp_dir: Path):
         self.port = free_port()
         self.address = f"127.0.0.1:{self.port}"
-        self.env = dict(os.environ, RAY_AUTH_MODE="disabled")
+        self.env = dict(os.environ, RAY_AUTH_MODE="disabled",
+                        RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0")
         ray_cli = Path(sys.executable).parent / "ray"
         self.process = subprocess.Popen(
             [str(ray_cli), "start", "--head", "--block", "--port", str(self.port),
@@ -93,12 +95,16 @@ class LoopbackCluster:
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     cluster = LoopbackCluster(tmp_path_factory.mktemp("ray"))
-    try:
-        connect(cluster.address)
-        yield cluster
-    finally:
-        ray.shutdown()
-        cluster.kill()
+    # this process joins it in the same mode (Ray read the variable at import,
+    # into this constant), else Ray resolves 127.0.0.1 to the network address
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", False)
+        try:
+            connect(cluster.address)
+            yield cluster
+        finally:
+            ray.shutdown()
+            cluster.kill()
 
 
 @pytest.fixture(scope="module")
