@@ -76,6 +76,7 @@ class EvolutionSession:
         self.interval_s = BACKGROUND_POLL_S if bpy.app.background else TIMER_INTERVAL_S
         self.longest_stall_s = 0.0
         self.done = False
+        self.cancelled = False
         self.log = []
         # what the panel keeps showing about the previews (a too fast head)
         self.warning = ""
@@ -147,7 +148,9 @@ class EvolutionSession:
             print(line, flush=True)
 
     def request_preview(self):
-        if self.preview is not None or self.run.optimizer.generation == 0:
+        # after cancel() the preview pool is shut down: the events drained then
+        # may still ask for a preview
+        if self.cancelled or self.preview is not None or self.run.optimizer.generation == 0:
             return
         # a copy of the genome: the worker thread goes on changing ESP
         genome = self.run.best_genome.copy()
@@ -232,6 +235,7 @@ class EvolutionSession:
             self.baking.steps = None
 
     def cancel(self, wait=True):
+        self.cancelled = True
         self.run.cancel()
         if wait:
             self.run.join()

@@ -1,0 +1,35 @@
+"""Cancel while a generation that asks for a preview is still undrained."""
+
+import bpy
+
+from tools.checkout import load_addon
+
+
+def test_cancel_with_a_preview_due_in_the_undrained_events(addon, tmp_path):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.frog.create_paper_frog()
+    scene = bpy.context.scene
+    scene.frog_jump.environment.episode_steps = 30
+    evolution = scene.frog_jump.evolution
+    evolution.generations = 100_000
+    evolution.subpop_size = 4
+    evolution.trials_per_neuron = 2
+    evolution.hidden_units = 3
+    evolution.preview_every = 1  # every generation's event asks for one
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
+    sessions = load_addon().operators.session.SESSIONS
+    assert bpy.ops.frog.evolve_start(name="due", wait=False) == {"FINISHED"}
+    try:
+        run = sessions.active.run
+        # not pumped: wait on the queue itself for generation 1's event, and
+        # leave it there for the cancel's last drain
+        while True:
+            event = run.events.get()
+            if event.kind == "generation" and event.generation >= 1:
+                run.events.put(event)
+                break
+        assert bpy.ops.frog.evolve_cancel() == {"FINISHED"}
+    finally:
+        sessions.stop()
+    progress = bpy.context.window_manager.frog_progress
+    assert progress.state == "cancelled" and progress.resumable
