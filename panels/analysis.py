@@ -29,7 +29,7 @@ import numpy as np
 from ..adapters import blender_to_core
 from ..frog_addon.model.colours import EXTENSOR, FLEXOR, NEAR_ZERO  # noqa: F401 (the chart's colours)
 from ..frog_addon.model.colours import arm_colour as _arm_colour
-from .authoring import FrogPanel
+from .authoring import FrogPanel, wrapped_label
 from .drawing import ViewportDrawing
 
 DEBOUNCE_S = 0.1
@@ -277,7 +277,7 @@ class FROG_PT_muscle_analysis(FrogPanel, bpy.types.Panel):
         if obj is not None and obj.name != LIVE.target:
             LIVE.request()
         if LIVE.message:
-            layout.label(text=LIVE.message, icon="INFO")
+            wrapped_label(layout, context, LIVE.message, icon="INFO")
         # short lines: the sidebar's default width cuts a long label in its middle
         for row in panel_rows(LIVE):
             box = layout.box()

@@ -1,12 +1,30 @@
 """The Frog sidebar tab's authoring panels: the model and its counts, the
 active element's parameters, the environment, validation, export."""
 
+import textwrap
+
 import bpy
 
 from ..adapters import blender_to_core
 
 ROLE_LABELS = {"BODY": "bodies", "JOINT": "joints", "MUSCLE": "muscles", "EYE": "eyes",
                "POINT": "points", "LIGHT": "lights", "WRAP": "wraps"}
+
+
+# about the width of a character of the sidebar's font, in pixels at UI scale 1
+CHAR_PX = 7.0
+# what a row's icons and buttons take from the text's width
+ROW_MARGIN_PX = 60.0
+
+
+def wrapped_label(layout, context, text, icon="NONE"):
+    """`text` as lines that fit the region: Blender cuts a long label in its
+    middle instead of wrapping it."""
+    scale = context.preferences.system.ui_scale
+    chars = max(16, int((context.region.width - ROW_MARGIN_PX * scale) / (CHAR_PX * scale)))
+    column = layout.column(align=True)
+    for index, line in enumerate(textwrap.wrap(text, chars) or [""]):
+        column.label(text=line, icon=icon if index == 0 else "BLANK1")
 
 
 class FrogPanel:
@@ -130,8 +148,8 @@ class FROG_PT_validation(FrogPanel, bpy.types.Panel):
                 layout.label(text="No problems", icon="CHECKMARK")
             for index, problem in enumerate(wm.frog_problems):
                 row = layout.row()
-                row.label(text=problem.message,
-                          icon="INFO" if problem.severity == "warning" else "ERROR")
+                wrapped_label(row.column(), context, problem.message,
+                              icon="INFO" if problem.severity == "warning" else "ERROR")
                 if problem.object_name:
                     row.operator("frog.select_problem", text="", icon="RESTRICT_SELECT_OFF"
                                  ).index = index

@@ -5,7 +5,7 @@ import importlib.util
 
 import bpy
 
-from .authoring import FrogPanel
+from .authoring import FrogPanel, wrapped_label
 
 
 @functools.cache
@@ -58,13 +58,13 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
                 row.operator("frog.evolve_start", text="Resume", icon="FORWARD").resume = True
         if progress.state:
             box = layout.box()
-            box.label(text=progress_line(progress))
+            wrapped_label(box, context, progress_line(progress))
             box.label(text=f"{progress.evaluations} evaluations, "
                       f"{progress.evaluations_per_s:.1f}/s, ETA {progress.eta_s:.0f} s")
             box.label(text=f"longest UI stall {progress.longest_stall_ms:.0f} ms,"
                       f" {progress.diverged} diverged")
             if progress.message:
-                box.label(text=progress.message)
+                wrapped_label(box, context, progress.message)
         layout.prop(evolution, "run_folder", text="Folder")
         row = layout.row(align=True)
         row.operator("frog.bake", icon="KEYFRAME_HLT")
