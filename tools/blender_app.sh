@@ -16,7 +16,8 @@
 # Idempotent: a stamp holding the sha256 of the package list marks a complete
 # root, and `build` returns at once when it matches. debootstrap writes into
 # root.partial and renames it when done, so an interrupted build starts that
-# step over; an interrupted package install is repeated (apt-get is idempotent).
+# step over; an interrupted package install is finished (dpkg --configure -a)
+# and repeated (apt-get is idempotent).
 # Every mount is made in a private mount namespace (unshare), so it is visible
 # only to this script's command and goes away with it, even when killed: two
 # checkouts can use the same root at once, each seeing its own /frog.
@@ -102,7 +103,7 @@ build() {
     rm -f "$STAMP"
     log "installing ${PACKAGES[*]} in the root (about a minute)"
     in_root "$APP/root" bash -c \
-        'export DEBIAN_FRONTEND=noninteractive; apt-get update -q && apt-get install -y -q --no-install-recommends "$@" && apt-get clean' \
+        'export DEBIAN_FRONTEND=noninteractive; dpkg --configure -a && apt-get update -q && apt-get install -y -q --no-install-recommends "$@" && apt-get clean' \
         bash "${PACKAGES[@]}" >&2 || die "apt-get install in the root failed"
     local version
     version="$(in_root "$APP/root" blender --version 2>/dev/null | sed -n 's/^Blender \([0-9][^ ]*\).*/\1/p' | head -1)"

@@ -6,7 +6,7 @@ Needs root (the Blender program of `make blender-app`, Debian 13's Blender
 4.3, runs in its Debian root under Xvfb). It makes what it needs first
 (`make blender-app extension blender-app-site`), installs the extension zip
 into a fresh user folder, opens a 1600x1700 window and walks the workflow:
-Create Paper Frog, Validate, a joint's Muscle Analysis with its chart,
+Create Paper Frog, Validate (showing a warning), a joint's Muscle Analysis with its chart,
 Evolve (captured while running), the run's end (Bake and Render). Each
 picture is the 3D View with the sidebar's Frog tab, taken from the X screen
 (`xwd`; Blender's own screenshot is black under Xvfb).
@@ -108,11 +108,19 @@ def session(driver, work, out):
     bpy.context.view_layer.objects.active = torso
     yield from shoot("ui_model.png")
 
+    # a warning to show: the knee's hinge 30 cm along its own axis (the same
+    # motion, far from both bodies); put back and validated again afterwards
+    knee = scene.objects["knee.L"]
+    knee.location.y += 0.3
+    bpy.context.view_layer.update()
     with driver.override():
         bpy.ops.frog.validate()
     yield from shoot("ui_validation.png")
+    knee.location.y -= 0.3
+    bpy.context.view_layer.update()
+    with driver.override():
+        bpy.ops.frog.validate()
 
-    knee = scene.objects["knee.L"]
     bpy.context.view_layer.objects.active = knee
     analysis = blender_window.submodule("panels.analysis")
     yield from driver.wait_until(lambda: analysis.LIVE.target == "knee.L" and analysis.LIVE.curves,
