@@ -44,6 +44,8 @@ CSV_COLUMNS = (
 )
 # One per muscle of a joint, so that identical curves stay told apart.
 MARKERS = ("o", "s", "^", "v", "D", "x", "P", "*")
+# The figure formats written (matplotlib's Agg and vector backends).
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 
 def add_subcommands(commands) -> None:
@@ -68,7 +70,15 @@ def _moment_arms(arguments) -> int:
 
     if not (arguments.plot or arguments.csv):
         raise UserError("give --plot FILE.png and/or --csv FILE.csv to write")
+    if arguments.plot and arguments.plot.suffix.lower() not in PLOT_SUFFIXES:
+        raise UserError(
+            f"--plot {arguments.plot}: a figure is written as {', '.join(PLOT_SUFFIXES)}; give "
+            "a path ending in one of them"
+        )
     spec = spec_from_arguments(arguments)
+    if not spec.joints:
+        raise UserError(f"{arguments.spec or arguments.preset}: the model has no hinge, so no "
+                        "moment arm to sweep; add a joint")
     if arguments.spec and arguments.mode:
         spec.control_mode = arguments.mode
     known = {j.name for j in spec.joints}
@@ -77,7 +87,8 @@ def _moment_arms(arguments) -> int:
         raise UserError(
             f"no joint named {', '.join(unknown)}; the model's joints: {', '.join(sorted(known))}"
         )
-    analysis = analyse(spec, arguments.joint)
+    # each joint once, in the order asked
+    analysis = analyse(spec, list(dict.fromkeys(arguments.joint)) if arguments.joint else None)
     if arguments.csv:
         make_parent_folder(arguments.csv)
         write_text(arguments.csv, csv_text(analysis))

@@ -18,6 +18,8 @@ kept); the same command resumes.
 
 from __future__ import annotations
 
+import sys
+
 from ..evolve.algorithms import ALGORITHMS
 from .main import UserError, path_argument
 
@@ -50,9 +52,11 @@ def add_subcommands(commands) -> None:
         help="evolve only this control mode (repeatable; default: both, the paper's comparison)",
     )
     parser.add_argument("--hidden", type=int, default=defaults.n_hidden, help="hidden neurons")
-    parser.add_argument("--subpop-size", type=int, default=defaults.subpop_size)
-    parser.add_argument("--trials", type=int, default=defaults.trials_per_neuron)
-    parser.add_argument("--stagnation", type=int, default=defaults.stagnation_generations)
+    # ESP's options: None when left out, so that another algorithm can refuse them
+    parser.add_argument("--subpop-size", type=int, help=f"default {defaults.subpop_size}")
+    parser.add_argument("--trials", type=int, help=f"default {defaults.trials_per_neuron}")
+    parser.add_argument("--stagnation", type=int,
+                        help=f"default {defaults.stagnation_generations}")
     parser.add_argument(
         "--episode-steps", type=int, help="control steps per episode (default: the model's, 200)"
     )
@@ -111,17 +115,40 @@ def _run_tasks(arguments):
     return run_tasks
 
 
+# More runs than this in one report is a mistake (each run is a folder and
+# hours of work), not an experiment.
+MAX_SEEDS = 10_000
+
+
 def _seeds(arguments) -> tuple[int, ...]:
-    if arguments.seed_list:
+    if arguments.seed_list is not None:
         try:
-            return tuple(int(part) for part in arguments.seed_list.split(","))
+            seeds = tuple(int(part) for part in arguments.seed_list.split(","))
         except ValueError:
             raise UserError(
                 f"--seed-list wants integers like 1,2,3, got {arguments.seed_list!r}"
             ) from None
-    if arguments.seeds < 1:
-        raise UserError(f"--seeds must be >= 1, got {arguments.seeds}")
-    return tuple(range(1, arguments.seeds + 1))
+        if any(seed < 0 for seed in seeds):
+            raise UserError(f"--seed-list wants seeds >= 0, got {arguments.seed_list!r}")
+    else:
+        if not 1 <= arguments.seeds <= MAX_SEEDS:
+            raise UserError(f"--seeds must be in 1..{MAX_SEEDS}, got {arguments.seeds}")
+        seeds = tuple(range(1, arguments.seeds + 1))
+    if len(seeds) > MAX_SEEDS:
+        raise UserError(f"--seed-list: at most {MAX_SEEDS} seeds, got {len(seeds)}")
+    return seeds
+
+
+def _esp_options(arguments) -> dict:
+    """The CompareSettings fields of ESP's options, refused for another algorithm."""
+    from ..experiment.settings import CompareSettings
+    from .evolve import refuse_esp_options
+
+    given = {"subpop_size": arguments.subpop_size, "trials_per_neuron": arguments.trials,
+             "stagnation_generations": arguments.stagnation}
+    refuse_esp_options(arguments.algorithm, given)
+    return {name: getattr(CompareSettings, name) if value is None else value
+            for name, value in given.items()}
 
 
 def _modes(arguments) -> tuple[str, ...]:
@@ -169,15 +196,15 @@ def _compare(arguments) -> int:
     from ..experiment.settings import CompareError, CompareSettings, command_line
     from .evolve import backend_from_arguments
 
+    if arguments.threads < 0:
+        raise UserError(f"--threads {arguments.threads}: give 0 (all cores) or more")
     try:
         settings = CompareSettings(
             seeds=_seeds(arguments),
             generations=arguments.generations,
             algorithm=arguments.algorithm,
             n_hidden=arguments.hidden,
-            subpop_size=arguments.subpop_size,
-            trials_per_neuron=arguments.trials,
-            stagnation_generations=arguments.stagnation,
+            **_esp_options(arguments),
             episode_steps=arguments.episode_steps,
             preset=arguments.preset,
             modes=_modes(arguments),
@@ -196,6 +223,7 @@ def _compare(arguments) -> int:
                 else {"backend": backend_from_arguments(arguments)}
             ),
         )
+        comparison.check_feasible()  # before the bar shows
         if not (arguments.runs_as_tasks or arguments.report_only):
             bar.open(*comparison.generations_done())
         try:
@@ -204,6 +232,14 @@ def _compare(arguments) -> int:
             bar.close()
     except CompareError as error:
         raise UserError(str(error)) from None
+    except KeyboardInterrupt:
+        if not (arguments.out / "compare.json").is_file():
+            raise  # still starting: main says so
+        print(
+            "cancelled; every run keeps its last complete generation: the same command resumes",
+            file=sys.stderr,
+        )
+        return 130
     print(f"report: {report.folder / 'summary.md'} ({len(report.rows)} runs)")
     if report.missing:
         print(f"not finished: {', '.join(report.missing)}")

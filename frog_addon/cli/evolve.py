@@ -30,11 +30,19 @@ from ..evolve.run import (
     RunFolderError,
     RunSettings,
     check_new_run_folder,
+    read_history,
     read_run_folder,
 )
 from ..model import files
 from ..model.spec import CONTROL_MODES
-from .main import UserError, add_model_arguments, path_argument, spec_from_arguments
+from .main import (
+    EXIT_USER_ERROR,
+    UserError,
+    add_model_arguments,
+    path_argument,
+    spec_from_arguments,
+    user_error_message,
+)
 
 # `evolve`'s exit status when the run ended but (nearly) every simulation diverged.
 EXIT_UNSTABLE = 3
@@ -264,6 +272,12 @@ def _open_run(arguments) -> EvolutionRun:
             )
         if "generations" in given:
             _check_settings(replace, saved, generations=given["generations"])
+            done = len(read_history(arguments.resume))
+            if given["generations"] < done:
+                raise UserError(
+                    f"{arguments.resume}: --generations {given['generations']}: the run has "
+                    f"evaluated {done} generations already; give {done} or more"
+                )
         return EvolutionRun.resume(
             arguments.resume,
             generations=arguments.generations,
@@ -272,6 +286,7 @@ def _open_run(arguments) -> EvolutionRun:
         )
     if arguments.out is None:
         raise UserError("give --out FOLDER for a new run (or --resume FOLDER)")
+    refuse_esp_options(given.get("algorithm", RunSettings.algorithm), given)
     check_new_run_folder(arguments.out)  # before any work (create checks again)
     spec = spec_from_arguments(arguments)
     settings = _check_settings(
@@ -285,6 +300,22 @@ def _open_run(arguments) -> EvolutionRun:
         arguments.out, spec, settings, nthread=arguments.threads,
         backend=backend_from_arguments(arguments),
     )
+
+
+ESP_OPTIONS = ("subpop_size", "trials_per_neuron", "stagnation_generations")
+
+
+def refuse_esp_options(algorithm: str, given: dict) -> None:
+    """UserError when ESP's options are given for another algorithm, which
+    would ignore them (its own defaults apply: docs/algorithms.md)."""
+    if algorithm == "esp":
+        return
+    named = [SETTING_OPTIONS[name] for name in ESP_OPTIONS if given.get(name) is not None]
+    if named:
+        raise UserError(
+            f"{', '.join(named)}: ESP's options, which --algorithm {algorithm} does not use "
+            "(it has its own population and no trials); leave them out"
+        )
 
 
 def _check_settings(make, *arguments, **fields) -> RunSettings:
@@ -362,9 +393,11 @@ def _evolve(arguments) -> int:
     run.join()
     progress.close()
     if final.kind == "failed":
+        failure = run.failure
+        message = None if failure is None else user_error_message(failure)
         print(
-            f"error: the run failed: {final.message}\nThe run folder keeps the last complete "
-            f"generation ({run.optimizer.generation}); continue it with "
+            f"error: {message or 'the run failed: ' + final.message}\nThe run folder keeps "
+            f"the last complete generation ({run.saved_generation}); continue it with "
             f"`python -m frog_addon evolve "
             f"--resume {run.folder}` (add --backend ray --address ... for a cluster)",
             file=sys.stderr,
@@ -375,7 +408,7 @@ def _evolve(arguments) -> int:
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(1)
-        return 1
+        return 1 if message is None else EXIT_USER_ERROR
     diverged = sum(entry["n_diverged"] for entry in run.history)
     best = (f"best fitness {final.best_fitness:.3f} (summed head-to-light distance, m; lower is "
             "better)" if math.isfinite(final.best_fitness)

@@ -228,17 +228,60 @@ def os_error_message(error: OSError) -> str:
     return f"{error.strerror or error}, {where}; {advice}"
 
 
+def interrupted_while_starting(error: BaseException) -> bool:
+    """Whether `error` is a Ctrl-C that came while a module was imported: a
+    compiled module then reports "ImportError: initialization failed" caused
+    by the KeyboardInterrupt."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return False
+
+
+INTERRUPTED_WHILE_STARTING = (
+    "interrupted (Ctrl-C) before the command got to work (files are written whole or not at "
+    "all); run it again"
+)
+
+
+def user_error_message(error: BaseException) -> str | None:
+    """The one line for a failure of the user's input (a mistake in a model, an
+    option or a file, a full disk, settings too big for the machine), or None
+    for a bug, which keeps its traceback. The one place the command line maps
+    exceptions to messages."""
+    from ..evolve.run import ResourceError
+
+    if isinstance(error, UserError | SpecFormatError | ModelError | FileFormatError
+                  | ResourceError):
+        return str(error)
+    if isinstance(error, OSError):
+        return os_error_message(error)
+    if isinstance(error, MemoryError):
+        return ("out of memory: what was asked for (--hidden, --subpop-size, --trials, "
+                "--seeds, --episode-steps, the model's size) needs more than this machine has; "
+                "ask for less")
+    if isinstance(error, OverflowError):
+        return f"a number too large to use ({error}); give smaller values"
+    if isinstance(error, ImportError) and interrupted_while_starting(error):
+        return INTERRUPTED_WHILE_STARTING
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
-    arguments = build_parser().parse_args(argv)
     try:
+        arguments = build_parser().parse_args(argv)
         return arguments.handler(arguments)
-    except (UserError, SpecFormatError, ModelError, FileFormatError) as error:
-        print(f"error: {shortened(str(error), MAX_MESSAGE_CHARACTERS)}", file=sys.stderr)
-        return EXIT_USER_ERROR
-    except OSError as error:
-        message = shortened(os_error_message(error), MAX_MESSAGE_CHARACTERS)
-        print(f"error: {message}", file=sys.stderr)
-        return EXIT_USER_ERROR
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        # the commands that work long (evolve, compare) catch Ctrl-C
+        # themselves and say how to go on; one that reaches here was starting
+        print(f"error: {INTERRUPTED_WHILE_STARTING}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except Exception as error:
+        message = user_error_message(error)
+        if message is None:
+            raise
+        print(f"error: {shortened(message, MAX_MESSAGE_CHARACTERS)}", file=sys.stderr)
+        return EXIT_USER_ERROR

@@ -104,6 +104,88 @@ class RunFolderError(files.FileFormatError):
     """A run folder's file is missing, corrupt or not ours; the message names it."""
 
 
+class ResourceError(ValueError):
+    """Settings that need more memory or threads than this machine has; the
+    message says how much and what to lower. Raised before anything is made."""
+
+
+# More simulation threads than this many per core only slow a run down (and
+# an absurd count fails in MuJoCo's thread pool).
+MAX_THREADS_PER_CORE = 4
+# Bytes one simulation of the batch evaluator holds besides MuJoCo's arena
+# (which is reserved, and only touched as contacts need it): mjData's
+# arrays, a little more than the model's own size (mj_sizeModel).
+_SIMULATION_BYTES_PER_MODEL_BYTE = 1.5
+
+
+def physical_memory_bytes() -> int | None:
+    """This machine's memory (None where the OS does not say)."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def _gib(count: float) -> str:
+    return f"{count / 2**30:.3g} GiB"
+
+
+def estimated_memory_bytes(settings: RunSettings, shape, compiled) -> int:
+    """A lower estimate of the memory a run of `settings` on `compiled` takes
+    at its largest: the algorithm's population, one generation's genomes and
+    simulations, the replay's frames. Python integers: no value overflows."""
+    import mujoco
+
+    length = shape.genome_length
+    hidden = settings.n_hidden
+    if settings.algorithm == "esp":
+        esp = EspSettings(hidden, max(length, 2), **settings._esp_options())
+        networks = esp.networks_per_generation
+        population = hidden * esp.neurons_evaluated * length
+        extra = 0
+    elif settings.algorithm == "cosyne":
+        from .cosyne import CosyneSettings
+
+        networks = CosyneSettings(hidden, length).networks_per_generation
+        population = networks * hidden * length
+        extra = 0
+    else:  # CMA-ES: a covariance matrix of the whole genome, and its eigenbasis
+        dimension = hidden * length
+        networks = 4 + int(3 * math.log(max(dimension, 1)))  # pycma's default population
+        population = networks * dimension
+        extra = 3 * dimension * dimension * 8
+    simulation = int(_SIMULATION_BYTES_PER_MODEL_BYTE * mujoco.mj_sizeModel(compiled.model))
+    layout = compiled.layout
+    frame_values = (7 * len(layout.body_ids) + len(layout.joint_names) + 3 * compiled.model.nu
+                    + len(layout.foot_geom_ids) + 4)
+    return (8 * (population + 2 * networks * hidden * length) + networks * simulation + extra
+            + 8 * (layout.episode_steps + 1) * frame_values)
+
+
+def check_resources(settings: RunSettings, shape, compiled, nthread: int) -> None:
+    """ResourceError when the run would need more threads or memory than this
+    machine has (see estimated_memory_bytes), naming the options to lower."""
+    cores = os.cpu_count() or 1
+    if nthread > MAX_THREADS_PER_CORE * cores:
+        raise ResourceError(
+            f"--threads {nthread}: more than {MAX_THREADS_PER_CORE} threads per core of this "
+            f"machine's {cores}; give 0 (all cores) or at most {MAX_THREADS_PER_CORE * cores}"
+        )
+    memory = physical_memory_bytes()
+    needed = estimated_memory_bytes(settings, shape, compiled)
+    if memory is not None and needed > memory:
+        esp = settings.algorithm == "esp"
+        sizes = (f", {settings.subpop_size} per subpopulation, {settings.trials_per_neuron} "
+                 "trials" if esp else "")
+        raise ResourceError(
+            f"the run needs at least {_gib(needed)} of memory ({settings.algorithm} with "
+            f"{settings.n_hidden} hidden neurons{sizes}; episodes of "
+            f"{compiled.layout.episode_steps} steps), more than this machine's {_gib(memory)}; "
+            f"lower {'--hidden, --subpop-size or --trials' if esp else '--hidden'} (or the "
+            "episode's steps)"
+        )
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """What a run evolves and how; defaults are the paper's (Tables 1 and 2),
@@ -351,7 +433,7 @@ class EvolutionRun:
         callback: Callable[[ProgressEvent], None] | None = None,
         backend=None,
     ):
-        from ..sim.evaluation import LocalBackend
+        from ..sim.evaluation import ControlIO, LocalBackend
         from ..sim.mjcf import build_model
 
         self.folder = Path(folder)
@@ -360,6 +442,8 @@ class EvolutionRun:
         self.compiled = build_model(spec, settings.mode)
         # The backend (evaluation.LocalBackend or ray_backend.RayBackend) only
         # changes where the networks run, never the results: it is not saved.
+        check_resources(settings, ControlIO.of(self.compiled.layout, settings.symmetric)
+                        .network_shape(settings.n_hidden), self.compiled, nthread)
         backend = LocalBackend() if backend is None else backend
         self.evaluator = backend.make_evaluator(spec, self.compiled, settings.symmetric, nthread)
         self.shape = self.evaluator.network_shape(settings.n_hidden)
@@ -381,6 +465,10 @@ class EvolutionRun:
         self._lock = threading.Lock()
         self._state = "finished" if self.optimizer.generation >= settings.generations else "ready"
         self._error: str | None = None
+        self.failure: Exception | None = None
+        """What ended the run "failed" (an OSError for a full disk), else None."""
+        self.saved_generation = self.optimizer.generation
+        """The generation of the checkpoint on disk: what a failed run keeps."""
 
     # -- opening ------------------------------------------------------------
 
@@ -581,6 +669,7 @@ class EvolutionRun:
         if failure is not None:
             with self._lock:
                 self._state, self._error = "failed", f"{type(failure).__name__}: {failure}"
+                self.failure = failure
             self._emit(self._final_event("failed", self._error))
             if threading.current_thread() is threading.main_thread():
                 raise failure
@@ -662,6 +751,7 @@ class EvolutionRun:
             },
         )
         self._checkpoint.file_sha256 = files.sha256_of(path)
+        self.saved_generation = self.optimizer.generation
         self._remove_old_arrays()
 
     def _remove_old_arrays(self) -> None:
@@ -902,6 +992,9 @@ def trajectory_is_current(folder) -> bool:
     generation, best_genome, _ = checkpoint_best(folder)
     if generation == 0:
         return False
+    arrays = folder / str(meta.get("arrays", "trajectory.npz"))
+    if not arrays.is_file():
+        return False  # its arrays deleted: replayed again (exact), not a blocked bake
     if meta["version"] >= 3:
         return meta.get("genome_sha256") == genome_sha256(best_genome)
     if meta["version"] == 2:

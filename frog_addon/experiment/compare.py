@@ -56,7 +56,7 @@ from ..sim.metrics import JumpRule
 from ..sim.mjcf import substeps
 from .plots import plot_fitness_curves, plot_head_trajectories
 from .report import Report, RunRow, run_row, summary_markdown, table_csv
-from .settings import CompareError, CompareSettings
+from .settings import CompareError, CompareSettings, esp_options_ignored
 
 COMPARE_FORMAT = "frog_addon.compare"
 COMPARE_VERSION = 2
@@ -128,6 +128,7 @@ class Comparison:
         # here (not by run tasks, whose generations happen on their workers)
         self.progress = progress
         self.rule = JumpRule() if rule is None else rule
+        self._feasible = False
 
     # -- the whole comparison ---------------------------------------------------
 
@@ -136,6 +137,7 @@ class Comparison:
         `report_only`, evolve nothing: replay finished runs where needed and
         write the report of what is there."""
         check_report_folder(self.folder)
+        self.check_feasible()
         self.folder.mkdir(parents=True, exist_ok=True)
         with files.FolderLock(self.folder, "report"):
             files.remove_temporaries(self.folder)
@@ -183,6 +185,28 @@ class Comparison:
             raise CompareError(str(error)) from None
         return report
 
+    def check_feasible(self) -> None:
+        """CompareError unless every mode's model builds and its runs fit this
+        machine (evolve.run.check_resources): checked before compare.json is
+        written, so a refused comparison leaves nothing to refuse the next."""
+        if self._feasible:
+            return
+        from ..evolve.run import ResourceError, check_resources
+        from ..model.validation import ModelError
+        from ..sim.evaluation import ControlIO
+        from ..sim.mjcf import build_model
+
+        for mode in self.settings.modes:
+            settings = self.settings.run_settings(mode, self.settings.seeds[0])
+            try:
+                compiled = build_model(default_spec(mode, self.settings), mode)
+                shape = ControlIO.of(compiled.layout, settings.symmetric).network_shape(
+                    settings.n_hidden)
+                check_resources(settings, shape, compiled, self.nthread)
+            except (ModelError, ResourceError, ValueError) as error:
+                raise CompareError(f"{mode} mode: {error}") from None
+        self._feasible = True
+
     def generations_done(self) -> tuple[int, int]:
         """(generations evaluated so far, generations in all) over every run,
         from the run folders' checkpoints: what a progress bar starts from."""
@@ -210,7 +234,17 @@ class Comparison:
         }
         if path.exists():
             document = read_compare_file(path)
-            saved = CompareSettings.from_json(document["settings"])
+            try:
+                saved = CompareSettings.from_json(document["settings"])
+            except (TypeError, ValueError) as error:
+                raise CompareError(f"{path}: bad settings: {error}") from None
+            if saved.used() == self.settings.used():
+                saved = self.settings
+            if saved != self.settings and not self._any_run():
+                # nothing was evolved under the saved settings (a refused or
+                # stopped first try): the corrected command takes the folder
+                document["settings"] = self.settings.to_json()
+                saved = self.settings
             if saved != self.settings:
                 differences = [
                     f"{name}: saved {getattr(saved, name)!r}, "
@@ -241,6 +275,11 @@ class Comparison:
                     self._check_saved(folder, default_spec(mode, self.settings),
                                       self.settings.run_settings(mode, seed), report_only)
         files.write_checked_json(path, document)
+
+    def _any_run(self) -> bool:
+        """Whether the report folder holds a run folder (of any seed or mode)."""
+        runs = self.folder / "runs"
+        return runs.is_dir() and any(runs.iterdir())
 
     def _finish_run(self, mode: str, seed: int, report_only: bool = False) -> bool:
         """Create or resume one run and evolve it to the end; True when it was
@@ -311,7 +350,7 @@ class Comparison:
         except RunFolderError as error:
             raise CompareError(str(error)) from None
         wanted = replace(settings, generations=saved_settings.generations)
-        if saved_settings != wanted:
+        if esp_options_ignored(saved_settings) != esp_options_ignored(wanted):
             raise CompareError(
                 f"{folder}: its run has settings {asdict(saved_settings)}, this comparison "
                 f"wants {asdict(settings)}; remove the folder or choose another --out"
@@ -491,6 +530,20 @@ def read_compare_file(path: Path) -> dict:
             document = files.verified(path, document, what)
     except files.FileFormatError as error:
         raise CompareError(str(error)) from None
+    invocations = document.get("invocations")
+    if not isinstance(document.get("settings"), dict) or not isinstance(invocations, list) \
+            or not all(_is_invocation(entry) for entry in invocations):
+        raise CompareError(
+            f"{path}: 'settings' must be a JSON object and 'invocations' a list of objects "
+            "with a command, started_utc and machine (text); the file is damaged: restore it, "
+            "or choose another --out"
+        )
     return document
+
+
+def _is_invocation(entry) -> bool:
+    return (isinstance(entry, dict) and isinstance(entry.get("command"), str | None)
+            and isinstance(entry.get("started_utc"), str)
+            and isinstance(entry.get("machine"), str))
 
 

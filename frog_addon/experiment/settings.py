@@ -6,7 +6,7 @@ running it can change."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 from ..evolve.run import RunSettings
 from ..model.spec import dataclass_from_json
@@ -69,6 +69,13 @@ class CompareSettings:
         except ValueError as error:
             raise CompareError(str(error)) from None
 
+    def used(self) -> CompareSettings:
+        """These settings with ESP's options at their defaults where the
+        algorithm is another, which ignores them: what two reports are
+        compared by (a report made when the command line still took them
+        for CoSyNE or CMA-ES goes on without them)."""
+        return esp_options_ignored(self)
+
     def to_json(self) -> dict:
         document = asdict(self)
         document["seeds"] = list(self.seeds)
@@ -78,6 +85,17 @@ class CompareSettings:
     @classmethod
     def from_json(cls, document: dict) -> CompareSettings:
         return dataclass_from_json(cls, document, "comparison settings")
+
+
+ESP_FIELDS = ("subpop_size", "trials_per_neuron", "stagnation_generations")
+
+
+def esp_options_ignored(settings):
+    """`settings` (CompareSettings or RunSettings) with ESP's options at their
+    defaults unless its algorithm is ESP."""
+    if settings.algorithm == "esp":
+        return settings
+    return replace(settings, **{name: getattr(type(settings), name) for name in ESP_FIELDS})
 
 
 def command_line(folder, settings: CompareSettings, report_only: bool = False) -> str:
@@ -91,13 +109,13 @@ def command_line(folder, settings: CompareSettings, report_only: bool = False) -
         if seeds == tuple(range(1, len(seeds) + 1))
         else ["--seed-list", ",".join(str(seed) for seed in seeds)]
     )
-    parts += [
-        "--generations", str(settings.generations),
-        "--hidden", str(settings.n_hidden),
-        "--subpop-size", str(settings.subpop_size),
-        "--trials", str(settings.trials_per_neuron),
-        "--stagnation", str(settings.stagnation_generations),
-    ]  # fmt: skip
+    parts += ["--generations", str(settings.generations), "--hidden", str(settings.n_hidden)]
+    if settings.algorithm == "esp":  # the others refuse ESP's options
+        parts += [
+            "--subpop-size", str(settings.subpop_size),
+            "--trials", str(settings.trials_per_neuron),
+            "--stagnation", str(settings.stagnation_generations),
+        ]  # fmt: skip
     if settings.algorithm != "esp":
         parts += ["--algorithm", settings.algorithm]
     if settings.episode_steps is not None:

@@ -65,7 +65,8 @@ def test_algorithm_is_chosen_at_the_start_and_kept_on_resume(tmp_path, capsys):
     folder = tmp_path / "c"
     args = ["evolve", "--preset", "paper", "--mode", "skeleton", "--generations", "1"]
     args.append("--no-replay")
-    assert main(args + TINY + ["--algorithm", "cosyne", "--out", str(folder)]) == 0
+    without_esp_options = ["--hidden", "3", "--seed", "2", "--threads", "2"]
+    assert main(args + without_esp_options + ["--algorithm", "cosyne", "--out", str(folder)]) == 0
     out = capsys.readouterr().out
     assert "CoSyNE with 60 networks per generation" in out
     assert "40 evaluations" in out  # the first generation: the population, no children yet

@@ -22,6 +22,9 @@ TINY = [
     "--seeds", "2", "--generations", "2", "--subpop-size", "4", "--trials", "2",
     "--hidden", "3", "--episode-steps", "20", "--threads", "1",
 ]  # fmt: skip
+# TINY's budget for CoSyNE and CMA-ES, which refuse ESP's options
+WITHOUT_ESP_OPTIONS = ["--generations", "2", "--hidden", "3", "--episode-steps", "20",
+                       "--threads", "1"]
 REPORT_FILES = (
     "compare.json",
     "summary.md",
@@ -244,7 +247,7 @@ def test_a_preset_is_compared_by_name_and_a_run_of_another_preset_refused(tmp_pa
 def test_mode_evolves_only_that_mode_and_its_command_resumes_it(tmp_path, capsys):
     from frog_addon.experiment.settings import command_line
 
-    one_seed = [*TINY[2:], "--seeds", "1", "--algorithm", "cosyne"]
+    one_seed = [*WITHOUT_ESP_OPTIONS, "--seeds", "1", "--algorithm", "cosyne"]
     arguments = ["compare", *one_seed, "--mode", "muscle", "--out", str(tmp_path)]
     assert cli.main(arguments) == 0
     assert sorted(path.name for path in (tmp_path / "runs").iterdir()) == ["muscle-seed1"]
@@ -273,7 +276,7 @@ def test_a_finished_run_is_reported_again_without_rebuilding_its_algorithm(tmp_p
     report, and the report itself, read the checkpoint's files instead."""
     from frog_addon.evolve import cmaes, run
 
-    one_seed = [*TINY[2:], "--seeds", "1", "--algorithm", "cmaes", "--mode", "muscle"]
+    one_seed = [*WITHOUT_ESP_OPTIONS, "--seeds", "1", "--algorithm", "cmaes", "--mode", "muscle"]
     assert cli.main(["compare", *one_seed, "--out", str(tmp_path)]) == 0
     folder = tmp_path / "runs" / "muscle-seed1"
     rebuilt = []
