@@ -7,6 +7,7 @@ the MJCF default with them; lab/physics_study.py measures every candidate.
   resting = rest(compiled, spec)        # Rest: torso height, joint angles after 1 s
   jump = extensor_jump(compiled)        # Jump: flight time, head rise (muscle mode)
   reach = servo_reach(compiled, spec)   # worst angle error of servos driven to their ends
+  excess = range_excess(compiled, genome)   # how far a network drives joints past their ranges
   reference = build_model(with_substeps(spec, REFERENCE_SUBSTEPS), mode, REFERENCE_PHYSICS)
 """
 
@@ -22,6 +23,7 @@ import numpy as np
 
 from frog_addon.model.spec import FrogSpec
 from frog_addon.sim.evaluation import ControlIO
+from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range
 from frog_addon.sim.mjcf import CompiledFrog, PhysicsSettings, initial_data
 
 REST_S = 1.0
@@ -52,6 +54,10 @@ PENETRATION_EXCESS_M = 0.001
 # servo_reach: within 8 degrees of the commanded end (as the test always had)
 SERVO_REACH_RAD = math.radians(8.0)
 ENERGY_MADE_J = 0.01
+# range_excess: how far any joint may go past its range's end, at any
+# physics step of an evolved controller's episode (docs/model.md, "Joint
+# limits"; the product's own bound)
+RANGE_EXCESS_RAD = RANGE_EXCESS_BOUND_RAD
 
 
 def with_substeps(spec: FrogSpec, substeps: int) -> FrogSpec:
@@ -164,3 +170,42 @@ def servo_reach(compiled: CompiledFrog, spec: FrogSpec) -> float:
             target = joint.range_rad[0] if command < 0 else joint.range_rad[1]
             worst = max(worst, abs(float(data.joint(joint.name).qpos[0]) - target))
     return worst
+
+
+@dataclass(frozen=True)
+class RangeExcess:
+    every_step_rad: np.ndarray
+    """(joints,) the most each hinge went past its range at any physics step."""
+    every_frame_rad: np.ndarray
+    """(joints,) the same at the control frames only (what a Trajectory holds)."""
+    fitness: float
+
+
+def range_excess(compiled: CompiledFrog, genome: np.ndarray, symmetric: bool = True
+                 ) -> RangeExcess:
+    """One network's episode (neuron genomes (H, L)) on one MjData, as the
+    evaluator runs it, every physics step's joint angles against the ranges
+    (in `compiled.layout.joint_names` order)."""
+    from frog_addon.sim.controller import ElmanNetworks
+
+    model, layout = compiled.model, compiled.layout
+    io = ControlIO.of(layout, symmetric)
+    genome = np.asarray(genome, dtype=np.float64)
+    network = ElmanNetworks.from_neuron_genomes(
+        io.network_shape(genome.shape[0]), genome[None], io.output_kind
+    )
+    adr = list(layout.joint_qposadr)
+    ranges = np.array([model.joint(name).range for name in layout.joint_names])
+    data = initial_data(compiled)
+    every_step = every_frame = beyond_range(data.qpos[adr], ranges)
+    fitness = 0.0
+    for _ in range(layout.episode_steps):
+        data.ctrl[:] = io.controls(network.step(io.inputs(data.sensordata[None],
+                                                          data.qpos[None])))[0]
+        for _ in range(layout.substeps):
+            mujoco.mj_step(model, data)
+            every_step = np.maximum(every_step, beyond_range(data.qpos[adr], ranges))
+        mujoco.mj_forward(model, data)
+        every_frame = np.maximum(every_frame, beyond_range(data.qpos[adr], ranges))
+        fitness += float(io.head_distance(data.sensordata[None])[0])
+    return RangeExcess(every_step, every_frame, fitness)

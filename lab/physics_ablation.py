@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -106,9 +106,12 @@ def _genome(source: Path) -> np.ndarray:
 
 
 def replay_metrics(mode: str, preset_name: str, sources: list[Path],
-                   candidates: list[str]) -> dict[str, list]:
-    """Each candidate's episode metrics of each source's network."""
+                   candidates: list[str], joint_limits=None) -> dict[str, list]:
+    """Each candidate's episode metrics of each source's network, on the
+    preset with `joint_limits` (a spec.JointLimits; None: the mode's default)."""
     spec = preset(preset_name, control_mode=mode)
+    if joint_limits is not None:
+        spec = replace(spec, environment=replace(spec.environment, joint_limits=joint_limits))
     genomes = [_genome(source) for source in sources]
     table = {}
     for name in candidates:

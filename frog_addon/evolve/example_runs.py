@@ -147,15 +147,16 @@ def save_network_example(folder, spec: FrogSpec, settings: RunSettings, genome: 
 
 def _write_example(folder, spec: FrogSpec, settings: RunSettings, genome: np.ndarray,
                    fitness: float, description: str, source: dict) -> Path:
-    from ..sim.mjcf import substeps
+    from ..sim.mjcf import joint_limits, substeps
 
     folder = Path(folder)
     check_example_folder(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    # The physics step written out, so that a later default cannot change
-    # what the example replays to.
+    # The physics step and the joint limits written out, so that a later
+    # default cannot change what the example replays to.
     stepped = replace(spec, environment=replace(
-        spec.environment, substeps=substeps(spec, settings.mode)))
+        spec.environment, substeps=substeps(spec, settings.mode),
+        joint_limits=joint_limits(spec, settings.mode)))
     save_spec(stepped, folder / SPEC_FILE)
     files.write_npz(folder / NETWORK_FILE, {"genome": genome})
     files.write_json(
@@ -202,7 +203,7 @@ def load_example(folder) -> ExampleRun:
             )
         settings = RunSettings.from_json(document["settings"])
         genome = read_npz(folder / NETWORK_FILE, None, "the example's network")["genome"]
-        spec = load_spec(folder / SPEC_FILE)
+        spec = _with_limits_of_then(load_spec(folder / SPEC_FILE))
         fitness = float(document["fitness"])
         return ExampleRun(folder, str(document["description"]), settings, spec,
                           np.asarray(genome, dtype=np.float64), fitness,
@@ -211,6 +212,18 @@ def load_example(folder) -> ExampleRun:
         raise ExampleError(str(error)) from None
     except (KeyError, TypeError, ValueError) as error:
         raise ExampleError(f"{path}: bad field: {error}") from None
+
+
+def _with_limits_of_then(spec: FrogSpec) -> FrogSpec:
+    """An example's spec.json that leaves the joint limits unset was written
+    before examples recorded them, when every model had MuJoCo's own: its
+    spec says so, and its replay uses them."""
+    if spec.environment.joint_limits is not None:
+        return spec
+    from ..sim.mjcf import MUJOCO_JOINT_LIMITS
+
+    return replace(spec, environment=replace(spec.environment,
+                                             joint_limits=MUJOCO_JOINT_LIMITS))
 
 
 def is_example(folder) -> bool:

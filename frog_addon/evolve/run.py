@@ -821,10 +821,10 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
         raise RunFolderError(f"{spec_path}: {error}") from None
     if "model_sha256" in document:
         _check_model_file(folder, document["model_sha256"])
-        return settings, _with_recorded_substeps(folder, spec, settings.mode)
+        return settings, _with_recorded_physics(folder, spec, settings.mode)
     # older runs: model.xml is compared with what the spec builds on resume
-    # (_check_same_model), only a step of the day taken from it
-    return settings, _with_recorded_substeps(folder, spec, settings.mode, historic_only=True)
+    # (_check_same_model), only a step and joint limits of the day taken from it
+    return settings, _with_recorded_physics(folder, spec, settings.mode, historic_only=True)
 
 
 def _check_model_file(folder: Path, recorded_sha256) -> None:
@@ -841,26 +841,37 @@ def _check_model_file(folder: Path, recorded_sha256) -> None:
         )
 
 
-def _with_recorded_substeps(folder: Path, spec: FrogSpec, mode: str,
-                            historic_only: bool = False) -> FrogSpec:
-    """`spec` stepped as the run was evolved: a spec that leaves the substeps
-    to the mode's default gets those its model.xml records, so that a run
-    started before a default changed (the muscle frog's earlier 7 substeps)
-    goes on, replays and bakes on its own physics."""
+def _with_recorded_physics(folder: Path, spec: FrogSpec, mode: str,
+                           historic_only: bool = False) -> FrogSpec:
+    """`spec` stepped and limited as the run was evolved: a spec that leaves
+    the substeps or the joint limits to the mode's default gets those its
+    model.xml records, so that a run started before a default changed (the
+    muscle frog's earlier 7 substeps, MuJoCo's own joint limits before the
+    joint-limit study) goes on, replays and bakes on its own physics.
+    `historic_only` (a model.xml no checksum vouches for): only the defaults
+    of the day (HISTORIC_SUBSTEPS, MuJoCo's limits); anything else is an edit,
+    which _check_same_model names."""
     from ..sim import mjcf
 
-    if spec.environment.substeps is not None:
+    env = spec.environment
+    if env.substeps is not None and env.joint_limits is not None:
         return spec
     try:
         recorded = (folder / MODEL_FILE).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         return spec  # going on with the run checks the file and says what is wrong
-    substeps = mjcf.recorded_substeps(recorded, spec.environment.control_step_s)
-    if substeps is None or substeps == mjcf.substeps(spec, mode):
-        return spec
-    if historic_only and substeps not in HISTORIC_SUBSTEPS[mode]:
-        return spec  # an edit of model.xml: _check_same_model names it
-    return replace(spec, environment=replace(spec.environment, substeps=substeps))
+    if env.substeps is None:
+        substeps = mjcf.recorded_substeps(recorded, env.control_step_s)
+        if substeps is not None and substeps != mjcf.substeps(spec, mode) and (
+                not historic_only or substeps in HISTORIC_SUBSTEPS[mode]):
+            env = replace(env, substeps=substeps)
+    if env.joint_limits is None:
+        limits = mjcf.recorded_joint_limits(recorded)
+        if limits is not None and not mjcf.same_joint_limits(
+                limits, mjcf.joint_limits(spec, mode)) and (
+                not historic_only or mjcf.same_joint_limits(limits, mjcf.MUJOCO_JOINT_LIMITS)):
+            env = replace(env, joint_limits=limits)
+    return spec if env == spec.environment else replace(spec, environment=env)
 
 
 def read_history(folder) -> list[dict]:

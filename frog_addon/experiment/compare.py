@@ -53,7 +53,7 @@ from ..evolve.run import (
 from ..model import files
 from ..model.spec import FrogSpec, spec_to_json
 from ..sim.metrics import JumpRule
-from ..sim.mjcf import substeps
+from ..sim.mjcf import describe_joint_limits, joint_limits, substeps
 from .plots import plot_fitness_curves, plot_head_trajectories
 from .report import Report, RunRow, run_row, summary_markdown, table_csv
 from .settings import CompareError, CompareSettings, esp_options_ignored
@@ -356,17 +356,28 @@ class Comparison:
                 f"wants {asdict(settings)}; remove the folder or choose another --out"
             )
         if spec_to_json(saved_spec) != spec_to_json(spec):
-            # read_run_folder gives a run the physics step its model.xml records
+            # read_run_folder gives a run the physics step and joint limits its
+            # model.xml records
             stepped = replace(saved_spec, environment=replace(
-                saved_spec.environment, substeps=spec.environment.substeps))
+                saved_spec.environment, substeps=spec.environment.substeps,
+                joint_limits=spec.environment.joint_limits))
             if spec_to_json(stepped) == spec_to_json(spec):
                 if not report_only:
+                    saved = saved_spec.environment
+                    other = []
+                    if saved.substeps != spec.environment.substeps:
+                        other.append(
+                            f"at {saved.substeps} physics substeps per control step (the "
+                            f"default when it started; {substeps(spec, settings.mode)} now)")
+                    if saved.joint_limits != spec.environment.joint_limits:
+                        other.append(
+                            f"with the joint limits {describe_joint_limits(saved.joint_limits)}"
+                            f" (the default when it started; "
+                            f"{describe_joint_limits(joint_limits(spec, settings.mode))} now)")
                     raise CompareError(
-                        f"{folder}: the run was evolved at {saved_spec.environment.substeps} "
-                        f"physics substeps per control step (the default when it started; "
-                        f"{substeps(spec, settings.mode)} now), so new runs would not be "
-                        "comparable with it; choose another --out, or report the comparison "
-                        "as it is with --report-only"
+                        f"{folder}: the run was evolved {' and '.join(other)}, so new runs "
+                        "would not be comparable with it; choose another --out, or report "
+                        "the comparison as it is with --report-only"
                     )
             else:
                 raise CompareError(

@@ -169,6 +169,20 @@ class Eye:
     quaternion: Quat = IDENTITY_QUAT
 
 
+@dataclass(frozen=True)
+class JointLimits:
+    """How hard every hinge's range stops it: MuJoCo's constraint parameters
+    of a joint limit (MJCF `solreflimit`, `solimplimit`, `margin`; their
+    meaning is MuJoCo's, docs/model.md "Joint limits")."""
+
+    solref: tuple[float, float]
+    """(time constant s, damping ratio) of the limit's reference acceleration."""
+    solimp: tuple[float, float, float, float, float]
+    """(d0, d_width, width rad, midpoint, power): the impedance."""
+    margin_rad: float = 0.0
+    """The limit acts this far inside the range's end."""
+
+
 @dataclass
 class Environment:
     """The world: the paper's figures by default.
@@ -178,7 +192,8 @@ class Environment:
     pushing off, which is what a jump needs (docs/model.md says more).
     The physics step is `control_step_s / substeps`; `substeps` None takes
     the control mode's own (`mjcf.DEFAULT_SUBSTEPS`, docs/model.md
-    "Physics settings").
+    "Physics settings"). `joint_limits` None likewise takes the mode's own
+    (`mjcf.DEFAULT_JOINT_LIMITS`, docs/model.md "Joint limits").
     """
 
     gravity_m_s2: float = 9.8
@@ -188,6 +203,7 @@ class Environment:
     substeps: int | None = None
     light_distance_m: float = 5.0
     place_on_ground: bool = True
+    joint_limits: JointLimits | None = None
 
 
 @dataclass

@@ -583,6 +583,22 @@ def _check_world(spec, body_names, report):
         report("environment", "", f"{env.substeps} physics substeps; make it >= 1")
     if not (math.isfinite(env.light_distance_m) and env.light_distance_m > 0):
         report("environment", "", f"light distance {env.light_distance_m} m; make it > 0")
+    if env.joint_limits is not None:
+        _check_joint_limits(env.joint_limits, report)
+
+
+def _check_joint_limits(limits, report):
+    """MuJoCo's own conditions on a limit's solref, solimp and margin."""
+    solref, solimp, margin = limits.solref, limits.solimp, limits.margin_rad
+    if not (_finite(solref) and all(v > 0 for v in solref)):
+        report("environment", "", f"joint limit solref {list(solref)}; make both the time "
+               "constant (s) and the damping ratio > 0")
+    if not (_finite(solimp) and all(0 < v < 1 for v in solimp[:2]) and solimp[2] > 0
+            and 0 < solimp[3] < 1 and solimp[4] >= 1):
+        report("environment", "", f"joint limit solimp {list(solimp)}; make d0 and d_width "
+               "in (0, 1), the width > 0, the midpoint in (0, 1) and the power >= 1")
+    if not (math.isfinite(margin) and margin >= 0):
+        report("environment", "", f"joint limit margin {margin} rad; make it >= 0")
 
 
 def _check_symmetry(spec, report):

@@ -28,6 +28,20 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+# How far past its range's end any joint of the shipped physics goes, at most
+# (docs/model.md, "Joint limits"): what the joint-limit study chose the limits
+# by, and what the tests hold the physics and the shipped gaits to.
+RANGE_EXCESS_BOUND_RAD = math.radians(2.0)
+
+
+def beyond_range(angles_rad: np.ndarray, ranges_rad: np.ndarray) -> np.ndarray:
+    """How far each angle is past its joint's range (0 inside): `angles_rad`
+    (..., joints), e.g. a Trajectory's joint_angle_rad, and `ranges_rad`
+    (joints, 2) as (low, high), in the same joint order."""
+    ranges_rad = np.asarray(ranges_rad, dtype=np.float64)
+    low, high = ranges_rad[:, 0], ranges_rad[:, 1]
+    return np.maximum(0.0, np.maximum(low - angles_rad, angles_rad - high))
+
 
 class MetricsError(ValueError):
     """A trajectory lacks what the metrics need; the message says what to do."""

@@ -59,7 +59,14 @@ from ..model.geometry import (
     to_local_each,
 )
 from ..model.muscle import MuscleLaw, actuator_force_range, affine_gain
-from ..model.spec import CONTROL_MODES, FrogSpec, VirtualMuscle, mirror_name, side_of_name
+from ..model.spec import (
+    CONTROL_MODES,
+    FrogSpec,
+    JointLimits,
+    VirtualMuscle,
+    mirror_name,
+    side_of_name,
+)
 from ..model.validation import check
 
 # Pull of a stretched muscle, as a multiple of U, when the muscle leaves
@@ -142,6 +149,24 @@ PHYSICS = {"muscle": PhysicsSettings(), "skeleton": PhysicsSettings(integrator="
 # Physics substeps per control step where the spec leaves them unset: both
 # modes step at 1/600 s.
 DEFAULT_SUBSTEPS = {"muscle": 10, "skeleton": 10}
+# MuJoCo's own joint limits (its defaults): every model up to the joint-limit
+# study had them. The writer leaves them out of the MJCF, as it always did.
+MUJOCO_JOINT_LIMITS = JointLimits(solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001, 0.5, 2.0))
+# The limits every hinge gets where the spec leaves them unset, chosen by
+# lab/joint_limit_study.py (docs/model.md, "Joint limits"): a time constant
+# of two physics steps of 1/600 s (MuJoCo's floor) with damping ratio 0.5,
+# which makes the limit's spring-damper deadbeat at that step (b = 1/h,
+# k = 1/h^2: a violation is undone in one step); and a margin of 3 degrees,
+# so that the limit starts acting before the range's end and the step's
+# overshoot (entry speed times the step) is taken inside the range. With
+# MuJoCo's defaults evolved gaits ran 14-21 degrees past their ranges.
+LIMIT_TIME_CONSTANT_S = 2.0 / 600.0
+LIMIT_MARGIN_RAD = math.radians(3.0)
+_DEADBEAT_LIMITS = JointLimits(
+    solref=(LIMIT_TIME_CONSTANT_S, 0.5), solimp=MUJOCO_JOINT_LIMITS.solimp,
+    margin_rad=LIMIT_MARGIN_RAD,
+)
+DEFAULT_JOINT_LIMITS = {"muscle": _DEADBEAT_LIMITS, "skeleton": _DEADBEAT_LIMITS}
 
 
 class MJCFBuildError(RuntimeError):
@@ -268,6 +293,12 @@ def substeps(spec: FrogSpec, mode: str) -> int:
     return DEFAULT_SUBSTEPS[mode] if given is None else given
 
 
+def joint_limits(spec: FrogSpec, mode: str) -> JointLimits:
+    """How hard the joints' ranges stop them: the spec's, or the mode's default."""
+    given = spec.environment.joint_limits
+    return DEFAULT_JOINT_LIMITS[mode] if given is None else given
+
+
 def build_model(
     spec: FrogSpec, mode: str | None = None, physics: PhysicsSettings | None = None
 ) -> CompiledFrog:
@@ -279,7 +310,8 @@ def build_model(
     mode = spec.control_mode if mode is None else mode
     if mode not in CONTROL_MODES:
         raise ValueError(f"control mode {mode!r}; use {' or '.join(map(repr, CONTROL_MODES))}")
-    writer = _Writer(spec, PHYSICS[mode] if physics is None else physics, substeps(spec, mode))
+    writer = _Writer(spec, PHYSICS[mode] if physics is None else physics, substeps(spec, mode),
+                     joint_limits(spec, mode))
     # First pass: the skeleton with every muscle's tendon but no actuator, to
     # measure natural lengths, moment arms, inertia and the floor clearance
     # in the initial pose.
@@ -315,7 +347,8 @@ class ProbeModel:
 def build_probe(spec: FrogSpec) -> ProbeModel:
     """Validate, write and compile the probe of `spec` (see ProbeModel)."""
     check(spec)
-    probe = _compile(_Writer(spec, PHYSICS["muscle"], substeps(spec, "muscle")).write(mode="probe"))
+    probe = _compile(_Writer(spec, PHYSICS["muscle"], substeps(spec, "muscle"),
+                             joint_limits(spec, "muscle")).write(mode="probe"))
     measured = _measure(spec, probe)
     ranges = {
         name: (-negative.torque_nm, positive.torque_nm)
@@ -331,7 +364,8 @@ def probe_of_muscles(spec: FrogSpec, muscles) -> mujoco.MjModel:
     `check` (not repeated here)."""
     wanted = set(muscles)
     subset = replace(spec, muscles=[m for m in spec.muscles if m.name in wanted])
-    return _compile(_Writer(subset, PHYSICS["muscle"], substeps(subset, "muscle")).write("probe"))
+    return _compile(_Writer(subset, PHYSICS["muscle"], substeps(subset, "muscle"),
+                            joint_limits(subset, "muscle")).write("probe"))
 
 
 def write_mjcf(compiled: CompiledFrog, path) -> Path:
@@ -363,6 +397,32 @@ def recorded_substeps(recorded: str, control_step_s: float) -> int | None:
     count = round(control_step_s / timestep)
     return count if count >= 1 and math.isclose(count * timestep, control_step_s,
                                                 rel_tol=1e-9) else None
+
+
+def recorded_joint_limits(recorded: str) -> JointLimits | None:
+    """The joint limits of the MJCF `recorded` (a run folder's model.xml): its
+    first hinge's solreflimit, solimplimit and margin, MuJoCo's defaults
+    where it leaves them out (as every model before the joint-limit study
+    did); None when it has no readable hinge."""
+    try:
+        hinge = next((j for j in ET.fromstring(recorded).iter("joint")
+                      if j.get("type") == "hinge"), None)
+        if hinge is None:
+            return None
+        default = MUJOCO_JOINT_LIMITS
+
+        def numbers(key, fallback):
+            text = hinge.get(key)
+            return fallback if text is None else tuple(float(v) for v in text.split())
+
+        solref, solimp = numbers("solreflimit", default.solref), numbers("solimplimit",
+                                                                          default.solimp)
+        (margin,) = numbers("margin", (default.margin_rad,))
+        if len(solref) != 2 or len(solimp) != 5:
+            return None
+        return JointLimits(solref=solref, solimp=solimp, margin_rad=margin)
+    except (ET.ParseError, ValueError):
+        return None
 
 
 def mjcf_differences(recorded: str, built: str, limit: int = 4) -> list[str]:
@@ -467,11 +527,39 @@ def _fmt(values) -> str:
     return " ".join(f"{float(v):.12g}" for v in np.atleast_1d(values))
 
 
+def describe_joint_limits(limits: JointLimits) -> str:
+    """E.g. "solref 0.02 1, solimp 0.9 0.95 0.001 0.5 2, margin 0 deg"."""
+    return (f"solref {_fmt(limits.solref)}, solimp {_fmt(limits.solimp)}, margin "
+            f"{math.degrees(limits.margin_rad):.3g} deg")
+
+
+def same_joint_limits(first: JointLimits, second: JointLimits) -> bool:
+    """Whether the two write the same MJCF (numbers to the writer's 12 digits)."""
+    return _limit_attributes(first) == _limit_attributes(second)
+
+
+def _limit_attributes(limits: JointLimits) -> dict[str, str]:
+    """A hinge's limit attributes: only those that differ from MuJoCo's
+    defaults, so that a model of MuJoCo's limits is the MJCF it always was
+    (a run folder's model.xml of then compares equal)."""
+    written = {}
+    for key, value, default in (
+        ("solreflimit", limits.solref, MUJOCO_JOINT_LIMITS.solref),
+        ("solimplimit", limits.solimp, MUJOCO_JOINT_LIMITS.solimp),
+        ("margin", limits.margin_rad, MUJOCO_JOINT_LIMITS.margin_rad),
+    ):
+        if _fmt(value) != _fmt(default):
+            written[key] = _fmt(value)
+    return written
+
+
 class _Writer:
-    def __init__(self, spec: FrogSpec, physics: PhysicsSettings, substeps: int):
+    def __init__(self, spec: FrogSpec, physics: PhysicsSettings, substeps: int,
+                 limits: JointLimits):
         self.spec = spec
         self.physics = physics
         self.substeps = substeps
+        self.limit_attributes = _limit_attributes(limits)
         self.bodies = {b.name: b for b in spec.bodies}
         self.children: dict[str, list[str]] = {b.name: [] for b in spec.bodies}
         self.joint_of_child = {j.child: j for j in spec.joints}
@@ -575,6 +663,7 @@ class _Writer:
                 stiffness=_fmt(joint.stiffness_nm_per_rad),
                 damping=_fmt(joint.damping_nms_per_rad),
                 armature=_fmt(JOINT_ARMATURE_KG_M2),
+                **self.limit_attributes,
             )
         geom = {
             "name": name,

@@ -26,7 +26,12 @@ from frog_addon.evolve.run import (
 from frog_addon.evolve.trajectory import load_trajectory, read_trajectory_meta, replay
 from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
-from frog_addon.sim.mjcf import build_model
+from frog_addon.sim.mjcf import (
+    DEFAULT_JOINT_LIMITS,
+    MUJOCO_JOINT_LIMITS,
+    build_model,
+    mjcf_differences,
+)
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "run_format_v1"
 
@@ -107,6 +112,8 @@ def test_a_d344828_example_replays_to_its_recorded_fitness_on_its_physics_step(t
     before = {p.name: p.read_bytes() for p in folder.iterdir()}
     example = load_example(folder)
     assert example.spec.environment.substeps is None
+    # nor its joint limits: MuJoCo's own, as every model had then
+    assert example.spec.environment.joint_limits == MUJOCO_JOINT_LIMITS
     model = build_model(example.spec, "muscle")
     at_today = replay(model, example.genome, example.settings.symmetric)
     assert at_today.fitness != example.fitness  # the physics step matters here
@@ -148,19 +155,38 @@ def test_a_d344828_comparison_reports_and_gets_its_checksum(tmp_path, capsys):
         assert json.loads((run / "trajectory.json").read_text())["version"] == 2
 
 
-def test_a_d344828_muscle_run_is_not_continued_beside_new_runs_of_todays_physics_step(
-    tmp_path, capsys
-):
-    """d344828's muscle run stepped 7 times per control step; a comparison that
-    would go on beside it (its other runs, or new ones) is refused with what
-    to do, and nothing in the folder changes."""
-    folder = copied("compare", tmp_path)
-    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+def test_a_d344828_run_is_not_continued_beside_new_runs_of_todays_physics(tmp_path, capsys):
+    """d344828's runs had MuJoCo's own joint limits, its muscle run 7 physics
+    substeps per control step; a comparison that would go on beside them
+    (their other runs, or new ones) is refused with what differs and what to
+    do, and nothing in the folder changes."""
     arguments = ["compare", "--seeds", "1", "--generations", "1", "--subpop-size", "4",
-                 "--trials", "2", "--hidden", "3", "--episode-steps", "10", "--threads", "1",
-                 "--out", str(folder)]  # fmt: skip
-    assert main(arguments) != 0
-    error = capsys.readouterr().err
-    assert "error:" in error and "evolved at 7 physics substeps per control step" in error
-    assert "--report-only" in error
-    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before
+                 "--trials", "2", "--hidden", "3", "--episode-steps", "10", "--threads", "1"]
+    for name in ("compare", "muscle-only"):
+        folder = copied("compare", tmp_path / name)
+        if name == "muscle-only":  # the muscle run is checked first then
+            shutil.rmtree(folder / "runs" / "skeleton-seed1")
+        before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+        assert main([*arguments, "--out", str(folder)]) != 0
+        error = capsys.readouterr().err
+        assert "error:" in error and "--report-only" in error
+        assert "with the joint limits solref 0.02 1, solimp 0.9 0.95 0.001 0.5 2, margin 0 deg" in (
+            error)
+        if name == "muscle-only":
+            assert "evolved at 7 physics substeps per control step" in error
+        assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before
+
+
+def test_a_d344828_run_keeps_mujocos_joint_limits_which_its_model_xml_records(tmp_path):
+    """d344828's model.xml has no limit attributes (MuJoCo's own limits); its
+    spec.json leaves them to the default, which is other limits now: the run
+    is read with MuJoCo's, so its model is still the one it was evolved on,
+    and it goes on bit for bit (test above)."""
+    folder = copied("run", tmp_path)
+    settings, spec = read_run_folder(folder)
+    assert json.loads((folder / "spec.json").read_text())["spec"]["environment"].get(
+        "joint_limits") is None
+    assert DEFAULT_JOINT_LIMITS[settings.mode] != MUJOCO_JOINT_LIMITS
+    assert spec.environment.joint_limits == MUJOCO_JOINT_LIMITS
+    built = build_model(spec, settings.mode).xml
+    assert mjcf_differences((folder / "model.xml").read_text(encoding="utf-8"), built) == []

@@ -312,7 +312,7 @@ def test_a_run_whose_network_changes_size_resumes_and_replays(tmp_path):
     # ESP's lesion test adds and removes hidden units: the evaluator, the
     # checkpoints and the replay take each network's size from its genomes.
     settings = RunSettings(
-        mode="skeleton", n_hidden=3, generations=18, seed=8, subpop_size=4,
+        mode="skeleton", n_hidden=3, generations=18, seed=10, subpop_size=4,
         trials_per_neuron=2, stagnation_generations=2, lesion_test=True,
     )
     uninterrupted = EvolutionRun.create(tmp_path / "a", short_frog(), settings, nthread=2)

@@ -14,18 +14,20 @@ import pytest
 from frog_addon.evolve.example_runs import load_example, shipped_examples
 from frog_addon.model.spec import spec_to_json
 from frog_addon.sim.metrics import episode_metrics
-from frog_addon.sim.mjcf import substeps
+from frog_addon.sim.mjcf import MUJOCO_JOINT_LIMITS, substeps
 from frog_addon.sim.variants import preset
 
 TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "table.csv"
 EXPECTED = {"paper-muscle": "muscle", "paper-skeleton": "skeleton"}
 
 
-def shipped_preset_stepped(mode: str, steps: int | None):
-    """Today's preset with `steps` physics substeps written out, as an example's
-    spec.json holds them (example_runs._write_example; None: the mode's default)."""
+def shipped_preset_stepped(mode: str, steps: int | None, limits=None):
+    """Today's preset with `steps` physics substeps and the joint limits
+    `limits` written out, as an example's spec.json holds them
+    (example_runs._write_example; None: the mode's default)."""
     spec = preset("paper", control_mode=mode)
-    return replace(spec, environment=replace(spec.environment, substeps=steps))
+    return replace(spec, environment=replace(spec.environment, substeps=steps,
+                                             joint_limits=limits))
 
 
 def table_rows():
@@ -44,7 +46,9 @@ def test_the_jumping_gait_example_jumps_repeatedly_on_the_shipped_physics():
     # today's preset at today's physics step: what Create Paper Frog builds
     today = substeps(preset("paper", control_mode="muscle"), "muscle")
     assert example.spec.environment.substeps == today
-    assert spec_to_json(example.spec) == spec_to_json(shipped_preset_stepped("muscle", today))
+    # made before examples recorded their joint limits: MuJoCo's own
+    assert spec_to_json(example.spec) == spec_to_json(
+        shipped_preset_stepped("muscle", today, MUJOCO_JOINT_LIMITS))
     metrics = episode_metrics(example.replay())
     # docs/model.md: 7 jumps, 1.80 m forward at 10 substeps
     assert metrics.jumps >= 5 and metrics.forward_distance_m > 1.5
@@ -61,7 +65,8 @@ def test_a_shipped_example_replays_as_recorded_and_is_its_modes_best_row(name):
     # physics step, which its spec.json records
     steps = example.spec.environment.substeps
     assert steps == substeps(preset("paper", control_mode=mode), mode), "today's physics step"
-    assert spec_to_json(example.spec) == spec_to_json(shipped_preset_stepped(mode, steps))
+    assert spec_to_json(example.spec) == spec_to_json(
+        shipped_preset_stepped(mode, steps, MUJOCO_JOINT_LIMITS))
     trajectory = example.replay()  # refuses a replay that is not the recorded fitness
     assert trajectory.fitness == example.fitness
 

@@ -32,12 +32,15 @@ GAIT_NETWORKS = [Path(__file__).resolve().parents[2] / "docs" / "results" / "phy
 def test_the_shipped_muscle_physics_keeps_the_evolved_jumping_gaits_and_7_euler_substeps_not():
     """The gait bound of docs/model.md ("Physics settings", (d)): each network
     that jumps 5 or more times under the converged reference still does so on
-    the shipped physics; Euler at 7 substeps (issue 15's first choice) drops
-    seed 5's network to 3 jumps."""
+    the shipped numerics; Euler at 7 substeps (issue 15's first choice) drops
+    seed 5's network to 3 jumps. On MuJoCo's own joint limits, which the
+    networks were evolved on and the substeps were chosen with (docs/model.md,
+    "Joint limits")."""
     seven_euler = next(key for key, name in physics_ablation.CANDIDATE_NAMES.items()
                        if name == "7 substeps, euler")
     table = physics_ablation.replay_metrics("muscle", "paper", GAIT_NETWORKS,
-                                            ["default", seven_euler, "reference"])
+                                            ["default", seven_euler, "reference"],
+                                            joint_limits=mjcf.MUJOCO_JOINT_LIMITS)
     reference = table["reference"]
     assert [m.jumps for m in reference] == [10, 6, 8]
     assert physics_ablation.gait_kept(table["default"], reference)
