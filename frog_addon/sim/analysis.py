@@ -270,14 +270,15 @@ class _Probe:
 
 def analyse(
     spec: FrogSpec, joints: list[str] | None = None, two_joint_grids: bool = True,
-    progress: Progress | None = None,
+    progress: Progress | None = None, probe: ProbeModel | None = None,
 ) -> Analysis:
     """The curves of `joints` (default: every hinge) and every sign flip of
     the muscles crossing them; without `two_joint_grids`, only the flips on
     the one-joint sweeps (the live panel's quicker look). Raises
     validation.ModelError for a model `validate` rejects. `progress(done,
-    total)` is called after each joint's sweep and each joint pair's grid."""
-    probe = build_probe(spec)
+    total)` is called after each joint's sweep and each joint pair's grid.
+    `probe`: `build_probe(spec)` when the caller has it already."""
+    probe = build_probe(spec) if probe is None else probe
     sweeper = _Sweeper(probe)
     wanted = [j.name for j in spec.joints] if joints is None else list(joints)
     for name in wanted:
@@ -440,13 +441,16 @@ def physics_problems(
     """Errors for every muscle whose moment arm flips or nears zero, warnings
     for every joint much stronger one way than the other. `spec` must pass
     `validate`."""
-    analysis = analyse(spec, progress=progress) if analysis is None else analysis
+    probe = None
+    if analysis is None:
+        probe = build_probe(spec)  # one probe for both checks: it is most of their cost
+        analysis = analyse(spec, progress=progress, probe=probe)
     problems = [_flip_problem(flip) for flip in analysis.flips]
     for curves in analysis.joints:
         problem = _strength_problem(curves)
         if problem is not None:
             problems.append(problem)
-    return problems + stiffness_problems(spec)
+    return problems + stiffness_problems(spec, probe)
 
 
 # A joint's passive stiffness k against what the physics step dt can hold for
@@ -459,14 +463,17 @@ STIFFNESS_WARNING = 2.0
 STIFFNESS_UNSTABLE = 6.0
 
 
-def stiffness_ratios(spec: FrogSpec) -> dict[str, tuple[float, float]]:
-    """Per joint with a stiffness: (dt^2 k / I, the k at which it reaches 1)."""
+def stiffness_ratios(
+    spec: FrogSpec, probe: ProbeModel | None = None
+) -> dict[str, tuple[float, float]]:
+    """Per joint with a stiffness: (dt^2 k / I, the k at which it reaches 1).
+    `probe`: `build_probe(spec)` when the caller has it already."""
     from .mjcf import build_probe, substeps
 
     stiff = [j for j in spec.joints if j.stiffness_nm_per_rad > 0]
     if not stiff:
         return {}
-    probe = build_probe(spec)
+    probe = build_probe(spec) if probe is None else probe
     model = probe.model
     data = mujoco.MjData(model)
     data.qpos[:] = probe.initial_qpos
@@ -485,11 +492,11 @@ def stiffness_ratios(spec: FrogSpec) -> dict[str, tuple[float, float]]:
     return ratios
 
 
-def stiffness_problems(spec: FrogSpec) -> list[Problem]:
+def stiffness_problems(spec: FrogSpec, probe: ProbeModel | None = None) -> list[Problem]:
     """An error for a joint too stiff for the physics step to stay stable, a
     warning for one near it (STIFFNESS_UNSTABLE, STIFFNESS_WARNING)."""
     problems = []
-    for name, (ratio, unit) in stiffness_ratios(spec).items():
+    for name, (ratio, unit) in stiffness_ratios(spec, probe).items():
         if ratio <= STIFFNESS_WARNING:
             continue
         stiffness = spec.joint(name).stiffness_nm_per_rad

@@ -333,3 +333,21 @@ def test_the_analysis_reports_its_progress_a_sweep_at_a_time():
     total = steps[-1][1]
     assert steps == [(done, total) for done in range(1, total + 1)]
     assert total > len(spec.joints)  # the two-joint muscles' grids too
+
+
+def test_validate_model_builds_the_probe_once(monkeypatch):
+    """The moment-arm sweeps and the stiffness check share one probe (its
+    validation, MJCF and compile are most of their cost)."""
+    from frog_addon.sim import mjcf
+
+    built = []
+    build_probe = mjcf.build_probe
+
+    def counted(spec):
+        built.append(spec.name)
+        return build_probe(spec)
+
+    monkeypatch.setattr(mjcf, "build_probe", counted)
+    monkeypatch.setattr(analysis, "build_probe", counted)
+    assert errors(analysis.validate_model(paper_frog())) == []
+    assert len(built) == 1
