@@ -29,6 +29,7 @@ import numpy as np
 
 from ..model import files
 from ..model.spec import FrogSpec, SpecFormatError, load_spec, save_spec
+from .old_folders import example_specs_to_try, example_with_limits_of_then
 from .run import EvolutionRun, RunFolderError, RunSettings, read_json, read_npz
 
 EXAMPLE_FORMAT = "frog_addon.example_run"
@@ -42,11 +43,6 @@ SHIPPED_EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples" / "runs"
 
 class ExampleError(Exception):
     """An example run is missing, corrupt or does not replay as recorded."""
-
-
-# The muscle frog's earlier default physics step, which version-1 examples
-# whose spec.json records no substeps may have been made at.
-EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS = 7
 
 
 @dataclass
@@ -73,28 +69,25 @@ class ExampleRun:
 
         An example whose spec.json leaves the physics step unset (written
         before examples recorded it) was made at the muscle frog's default of
-        its day: today's, or the earlier 7 substeps. A muscle
-        example that does not replay as recorded at today's default is replayed
-        at those 7; if that gives the recorded fitness bit for bit, the example
-        was made there, and `spec` records it from then on (so a scene built
-        from it, or a run evolved from it, uses it too)."""
+        its day (old_folders.example_specs_to_try): one that does not replay
+        as recorded at today's default is replayed at the earlier one; if that
+        gives the recorded fitness bit for bit, the example was made there, and
+        `spec` records it from then on (so a scene built from it, or a run
+        evolved from it, uses it too)."""
         from ..sim.mjcf import substeps
 
         trajectory = self._replay_on(self.spec)
         if trajectory.fitness == self.fitness:
             return trajectory
-        if self.spec.environment.substeps is None and self.settings.mode == "muscle":
-            earlier = replace(self.spec, environment=replace(
-                self.spec.environment, substeps=EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS))
+        tried = ""
+        for earlier in example_specs_to_try(self.spec, self.settings.mode):
             at_earlier = self._replay_on(earlier)
             if at_earlier.fitness == self.fitness:
                 self.spec = earlier
                 return at_earlier
-            tried = (f" (and at the {EXAMPLE_V1_EARLIER_MUSCLE_SUBSTEPS} earlier "
+            tried = (f" (and at the {earlier.environment.substeps} earlier "
                      f"substeps: {at_earlier.fitness!r}; today's default is "
                      f"{substeps(self.spec, 'muscle')})")
-        else:
-            tried = ""
         raise ExampleError(
             f"{self.folder}: the replay's fitness {trajectory.fitness!r} is not the recorded "
             f"{self.fitness!r}{tried}; this MuJoCo or numpy computes differently from the one "
@@ -203,7 +196,7 @@ def load_example(folder) -> ExampleRun:
             )
         settings = RunSettings.from_json(document["settings"])
         genome = read_npz(folder / NETWORK_FILE, None, "the example's network")["genome"]
-        spec = _with_limits_of_then(load_spec(folder / SPEC_FILE))
+        spec = example_with_limits_of_then(load_spec(folder / SPEC_FILE))
         fitness = float(document["fitness"])
         return ExampleRun(folder, str(document["description"]), settings, spec,
                           np.asarray(genome, dtype=np.float64), fitness,
@@ -212,18 +205,6 @@ def load_example(folder) -> ExampleRun:
         raise ExampleError(str(error)) from None
     except (KeyError, TypeError, ValueError) as error:
         raise ExampleError(f"{path}: bad field: {error}") from None
-
-
-def _with_limits_of_then(spec: FrogSpec) -> FrogSpec:
-    """An example's spec.json that leaves the joint limits unset was written
-    before examples recorded them, when every model had MuJoCo's own: its
-    spec says so, and its replay uses them."""
-    if spec.environment.joint_limits is not None:
-        return spec
-    from ..sim.mjcf import MUJOCO_JOINT_LIMITS
-
-    return replace(spec, environment=replace(spec.environment,
-                                             joint_limits=MUJOCO_JOINT_LIMITS))
 
 
 def is_example(folder) -> bool:

@@ -76,6 +76,11 @@ from ..model.spec import (
 )
 from .algorithms import ALGORITHMS, make_optimizer, optimizer_from_state_dict
 from .esp import EspSettings
+from .old_folders import (
+    never_checkpointed_message,
+    trajectory_v2_is_current,
+    with_recorded_physics,
+)
 from .trajectory import TRAJECTORY_JSON, Trajectory, load_trajectory, replay, save_trajectory
 
 RUN_FORMAT = "frog_addon.run"
@@ -91,10 +96,6 @@ MUJOCO_LOG_FILE = "mujoco.log"
 # Fields a version 1 file (before checksums) never has: one that says version 1
 # and has one was turned back by hand, its checksum dropped.
 VERSION_2_FIELDS = {"run": ("sha256", "model_sha256"), "checkpoint": ("sha256",)}
-# The physics substeps per control step that runs recorded only in their
-# model.xml (before run.json carried its SHA-256), by mode: the default of
-# the day. Any other step in such a model.xml is an edit.
-HISTORIC_SUBSTEPS = {"muscle": (7,), "skeleton": ()}
 # A run in which at least this share of all simulations diverged has learned
 # nothing: the model is unstable (see unstable_model_message).
 UNSTABLE_DIVERGED_SHARE = 0.9
@@ -346,18 +347,6 @@ def _read_checked_json(path: Path, kind: str) -> dict:
     return document
 
 
-def _never_checkpointed(folder: Path) -> str:
-    """The message for a run.json without a checkpoint.json: only code that
-    did not yet create run folders atomically could leave one, cut off
-    between the two files."""
-    return (
-        f"{folder}: holds a run that never saved its first checkpoint ({RUN_FILE}, no "
-        f"{CHECKPOINT_FILE}: it was cut off while being created, by a version before run "
-        "folders were made atomically); nothing was evolved in it, so nothing is lost by "
-        "deleting the folder and starting the run again, or choose another folder"
-    )
-
-
 def check_new_run_folder(folder) -> None:
     """Refuse (RunFolderError) anything at `folder` but nothing or an empty folder."""
     folder = Path(folder)
@@ -367,7 +356,7 @@ def check_new_run_folder(folder) -> None:
             "another folder for the run"
         )
     if (folder / RUN_FILE).exists() and not (folder / CHECKPOINT_FILE).exists():
-        raise RunFolderError(_never_checkpointed(folder))
+        raise RunFolderError(never_checkpointed_message(folder, RUN_FILE, CHECKPOINT_FILE))
     if (folder / RUN_FILE).exists():
         raise RunFolderError(
             f"{folder / RUN_FILE}: the folder already holds a run; resume it (evolve --resume "
@@ -821,10 +810,11 @@ def read_run_folder(folder) -> tuple[RunSettings, FrogSpec]:
         raise RunFolderError(f"{spec_path}: {error}") from None
     if "model_sha256" in document:
         _check_model_file(folder, document["model_sha256"])
-        return settings, _with_recorded_physics(folder, spec, settings.mode)
+        return settings, with_recorded_physics(folder / MODEL_FILE, spec, settings.mode)
     # older runs: model.xml is compared with what the spec builds on resume
     # (_check_same_model), only a step and joint limits of the day taken from it
-    return settings, _with_recorded_physics(folder, spec, settings.mode, historic_only=True)
+    return settings, with_recorded_physics(folder / MODEL_FILE, spec, settings.mode,
+                                           unhashed_model=True)
 
 
 def _check_model_file(folder: Path, recorded_sha256) -> None:
@@ -839,39 +829,6 @@ def _check_model_file(folder: Path, recorded_sha256) -> None:
             f"{folder / RUN_FILE} records); the run's physics is read from it, so an edit "
             "would change what the run evolved on: restore it, or start a new run"
         )
-
-
-def _with_recorded_physics(folder: Path, spec: FrogSpec, mode: str,
-                           historic_only: bool = False) -> FrogSpec:
-    """`spec` stepped and limited as the run was evolved: a spec that leaves
-    the substeps or the joint limits to the mode's default gets those its
-    model.xml records, so that a run started before a default changed (the
-    muscle frog's earlier 7 substeps, MuJoCo's own joint limits before the
-    joint-limit study) goes on, replays and bakes on its own physics.
-    `historic_only` (a model.xml no checksum vouches for): only the defaults
-    of the day (HISTORIC_SUBSTEPS, MuJoCo's limits); anything else is an edit,
-    which _check_same_model names."""
-    from ..sim import mjcf
-
-    env = spec.environment
-    if env.substeps is not None and env.joint_limits is not None:
-        return spec
-    try:
-        recorded = (folder / MODEL_FILE).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
-        return spec  # going on with the run checks the file and says what is wrong
-    if env.substeps is None:
-        substeps = mjcf.recorded_substeps(recorded, env.control_step_s)
-        if substeps is not None and substeps != mjcf.substeps(spec, mode) and (
-                not historic_only or substeps in HISTORIC_SUBSTEPS[mode]):
-            env = replace(env, substeps=substeps)
-    if env.joint_limits is None:
-        limits = mjcf.recorded_joint_limits(recorded)
-        if limits is not None and not mjcf.same_joint_limits(
-                limits, mjcf.joint_limits(spec, mode)) and (
-                not historic_only or mjcf.same_joint_limits(limits, mjcf.MUJOCO_JOINT_LIMITS)):
-            env = replace(env, joint_limits=limits)
-    return spec if env == spec.environment else replace(spec, environment=env)
 
 
 def read_history(folder) -> list[dict]:
@@ -917,7 +874,7 @@ def _read_checkpoint_files(folder: Path) -> tuple[Path, dict, str, dict]:
     that state's arrays), both files' checksums checked."""
     path = folder / CHECKPOINT_FILE
     if not path.exists() and (folder / RUN_FILE).exists():
-        raise RunFolderError(_never_checkpointed(folder))
+        raise RunFolderError(never_checkpointed_message(folder, RUN_FILE, CHECKPOINT_FILE))
     document = _read_checked_json(path, "checkpoint")
     _check_versions(folder, document)
     arrays_name = document.get("arrays")
@@ -1009,8 +966,7 @@ def trajectory_is_current(folder) -> bool:
     if meta["version"] >= 3:
         return meta.get("genome_sha256") == genome_sha256(best_genome)
     if meta["version"] == 2:
-        trajectory_time = (folder / TRAJECTORY_JSON).stat().st_mtime
-        return trajectory_time >= (folder / CHECKPOINT_FILE).stat().st_mtime
+        return trajectory_v2_is_current(folder / TRAJECTORY_JSON, folder / CHECKPOINT_FILE)
     return False
 
 

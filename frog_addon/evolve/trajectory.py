@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.files import FileFormatError
+from .old_folders import TRAJECTORY_ARRAYS_SINCE_V2
 
 TRAJECTORY_FORMAT = "frog_addon.trajectory"
 TRAJECTORY_VERSION = 3
@@ -65,8 +66,6 @@ _ARRAYS = (
     "foot_contact",
     "light_position_m",
 )
-# Arrays added after version 1 (absent from older files: loaded as None).
-_ARRAYS_SINCE_V2 = ("floor_contact",)
 
 
 class TrajectoryFormatError(FileFormatError):
@@ -235,7 +234,7 @@ def save_trajectory(trajectory: Trajectory, path) -> tuple[Path, Path]:
             raise TrajectoryFormatError(f"{target}: a folder; give the trajectory another path")
     make_parent_folder(json_path)
     arrays = {name: getattr(trajectory, name) for name in _ARRAYS}
-    for name in _ARRAYS_SINCE_V2:
+    for name in TRAJECTORY_ARRAYS_SINCE_V2:
         if getattr(trajectory, name) is not None:
             arrays[name] = getattr(trajectory, name)
     write_npz(npz_path, arrays)
@@ -300,7 +299,7 @@ def load_trajectory(path) -> Trajectory:
 
     json_path, npz_path = _paths(path)
     meta = read_trajectory_meta(json_path)
-    newer = _ARRAYS_SINCE_V2 if meta["version"] >= 2 else ()
+    newer = TRAJECTORY_ARRAYS_SINCE_V2 if meta["version"] >= 2 else ()
     arrays_name = meta.get("arrays", npz_path.name)
     if not isinstance(arrays_name, str) or Path(arrays_name).name != arrays_name:
         raise TrajectoryFormatError(

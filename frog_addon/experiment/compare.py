@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..evolve.old_folders import evolved_with_other_physics
 from ..evolve.run import (
     CHECKPOINT_FILE,
     EvolutionRun,
@@ -358,10 +359,7 @@ class Comparison:
         if spec_to_json(saved_spec) != spec_to_json(spec):
             # read_run_folder gives a run the physics step and joint limits its
             # model.xml records
-            stepped = replace(saved_spec, environment=replace(
-                saved_spec.environment, substeps=spec.environment.substeps,
-                joint_limits=spec.environment.joint_limits))
-            if spec_to_json(stepped) == spec_to_json(spec):
+            if evolved_with_other_physics(saved_spec, spec):
                 if not report_only:
                     saved = saved_spec.environment
                     other = []

@@ -383,48 +383,6 @@ _SAME_NUMBER_REL = 1e-9
 _SAME_NUMBER_ABS = 1e-12
 
 
-def recorded_substeps(recorded: str, control_step_s: float) -> int | None:
-    """The physics substeps per control step of the MJCF `recorded` (a run
-    folder's model.xml): its `<option timestep>` into `control_step_s`; None
-    when it has none that divides the control step."""
-    try:
-        option = ET.fromstring(recorded).find("option")
-        timestep = float(option.get("timestep")) if option is not None else math.nan
-    except (ET.ParseError, TypeError, ValueError):
-        return None
-    if not math.isfinite(timestep) or timestep <= 0:
-        return None
-    count = round(control_step_s / timestep)
-    return count if count >= 1 and math.isclose(count * timestep, control_step_s,
-                                                rel_tol=1e-9) else None
-
-
-def recorded_joint_limits(recorded: str) -> JointLimits | None:
-    """The joint limits of the MJCF `recorded` (a run folder's model.xml): its
-    first hinge's solreflimit, solimplimit and margin, MuJoCo's defaults
-    where it leaves them out (as every model before the joint-limit study
-    did); None when it has no readable hinge."""
-    try:
-        hinge = next((j for j in ET.fromstring(recorded).iter("joint")
-                      if j.get("type") == "hinge"), None)
-        if hinge is None:
-            return None
-        default = MUJOCO_JOINT_LIMITS
-
-        def numbers(key, fallback):
-            text = hinge.get(key)
-            return fallback if text is None else tuple(float(v) for v in text.split())
-
-        solref, solimp = numbers("solreflimit", default.solref), numbers("solimplimit",
-                                                                          default.solimp)
-        (margin,) = numbers("margin", (default.margin_rad,))
-        if len(solref) != 2 or len(solimp) != 5:
-            return None
-        return JointLimits(solref=solref, solimp=solimp, margin_rad=margin)
-    except (ET.ParseError, ValueError):
-        return None
-
-
 def mjcf_differences(recorded: str, built: str, limit: int = 4) -> list[str]:
     """How the MJCF `built` differs from the MJCF `recorded` (a run folder's
     model.xml), one line per attribute, at most `limit` lines: e.g.

@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from frog_addon.evolve.old_folders import recorded_joint_limits
 from frog_addon.model.spec import JointLimits
 from frog_addon.model.validation import validate
 from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range
@@ -23,7 +24,6 @@ from frog_addon.sim.mjcf import (
     MUJOCO_JOINT_LIMITS,
     build_model,
     joint_limits,
-    recorded_joint_limits,
     same_joint_limits,
 )
 from frog_addon.sim.variants import preset
