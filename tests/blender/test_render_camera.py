@@ -113,3 +113,20 @@ def test_the_light_comes_into_the_picture_when_the_frog_nears_it(addon, tmp_path
         assert inside == (frame == scene.frame_end), (frame, seen)
         frog = world_to_camera_view(scene, camera, head.matrix_world.translation)
         assert 0 < frog.x < 1 and 0 < frog.y < 1 and frog.z > 0, (frame, frog)
+
+
+def test_the_live_evolution_scene_gets_a_camera_from_its_preview(addon, tmp_path):
+    """A frog built by hand has no camera; Evolve's baked preview gives its scene one."""
+    from test_evolution import tiny_frog
+
+    scene = tiny_frog(tmp_path, generations=1)
+    camera = scene.camera
+    scene.camera = None
+    bpy.data.objects.remove(camera)  # as if the frog had been built with Make Body
+    assert bpy.ops.frog.evolve_start(name="live") == {"FINISHED"}
+    assert scene.camera is not None
+    scene.render.resolution_percentage = 10
+    scene.render.filepath = str(tmp_path / "f12.png")
+    scene.eevee.taa_render_samples = 1
+    assert bpy.ops.render.render(write_still=True, scene=scene.name) == {"FINISHED"}
+    assert (tmp_path / "f12.png").exists()
