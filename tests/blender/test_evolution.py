@@ -281,7 +281,7 @@ def test_bake_reports_a_damaged_or_changed_run_folder_as_an_error(addon, tmp_pat
         assert "checkpoint.json: its content does not match its SHA-256" in message, message
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == damaged
     (folder / "checkpoint.json").write_bytes(intact["checkpoint.json"])
-    # a run evolved on other physics than this code builds (no trajectory yet)
+    # model.xml edited by hand: its checksum in run.json refuses it (no trajectory yet)
     (folder / "trajectory.json").unlink()
     model = intact["model.xml"].decode()
     integrator = "implicitfast" if 'integrator="Euler"' in model else "Euler"
@@ -290,8 +290,7 @@ def test_bake_reports_a_damaged_or_changed_run_folder_as_an_error(addon, tmp_pat
         .replace('integrator="implicitfast"', f'integrator="{integrator}"', 1)
     )
     for message in bake_both():
-        assert "builds another model from the run's spec.json" in message, message
-        assert "integrator" in message, message
+        assert "model.xml: changed since the run started" in message, message
     assert not (folder / "trajectory.json").exists()
     # put back, the run bakes again
     (folder / "model.xml").write_bytes(intact["model.xml"])
