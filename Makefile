@@ -20,6 +20,8 @@
 #                     root under ~/.cache/frog-jump (needs root and debootstrap)
 #   make test-blender-app  the installed extension tested in that program
 #                     (`blender -b`) and in a real window under Xvfb
+#   make test-blender-program  tests/blender (the checkout's add-on) in that
+#                     program (not part of `make test`)
 #   make clean        remove build outputs (dist/, wheels/, out/demo, caches)
 
 SHELL := bash
@@ -34,7 +36,8 @@ PYGPU := .venv-gpu/bin/python
 PYTEST := -m pytest -p no:cacheprovider
 
 .PHONY: help setup setup-gpu demo test lint test-core test-lab test-blender test-extension \
-	test-gpu extension blender-site blender-app blender-app-site test-blender-app clean
+	test-gpu extension blender-site blender-app blender-app-site test-blender-app \
+	test-blender-program clean
 
 help:
 	@sed -n '1,/^$$/p' Makefile | sed 's/^# \{0,1\}//'
@@ -115,6 +118,12 @@ test-blender-app: blender-app extension blender-app-site
 	bash tools/blender_app.sh exec bash tools/blender_user.sh blender -b --factory-startup \
 		--python-exit-code 1 --python tests/blender_runner.py -- --tests tests/blender_app/installed
 	$(PYCORE) $(PYTEST) tests/blender_app/test_window.py
+
+# tests/blender, the checkout's add-on, in the program with its own Python
+# (pytest and mujoco-core from .blender-site/python3.13); about 5 minutes.
+test-blender-program: blender-app blender-site
+	bash tools/blender_app.sh exec blender -b --factory-startup --python-exit-code 1 \
+		--python tests/blender_runner.py
 
 clean:
 	rm -rf dist wheels out/demo .blender-site .pytest_cache .ruff_cache .hypothesis

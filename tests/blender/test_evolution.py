@@ -40,6 +40,8 @@ def world_matrix_at(obj, frame):
 def baked_fcurves(obj):
     animation = obj.animation_data
     action = animation.action
+    if not hasattr(action, "layers"):  # before Blender 4.4 (the 4.3 program): a plain action
+        return list(action.fcurves)
     for layer in action.layers:
         for strip in layer.strips:
             bag = strip.channelbag(animation.action_slot)
