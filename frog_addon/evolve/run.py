@@ -511,7 +511,16 @@ class EvolutionRun:
         checkpoint = _load_checkpoint(folder)
         if generations is not None and generations != settings.generations:
             settings = replace(settings, generations=generations)
-        run = cls(folder, spec, settings, checkpoint, **options)
+        try:
+            run = cls(folder, spec, settings, checkpoint, **options)
+        except ResourceError as error:
+            if checkpoint.optimizer.generation > 0:
+                raise
+            raise ResourceError(
+                f"{folder}: {error}; the run evaluated nothing yet (an earlier version made it "
+                "without checking), so nothing is lost by deleting the folder and starting "
+                "the run again with smaller settings"
+            ) from None
         _check_same_model(folder, run)
         if generations is not None:
             document = _read_checked_json(folder / RUN_FILE, "run")

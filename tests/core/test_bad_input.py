@@ -213,3 +213,20 @@ def test_replay_refuses_a_run_another_process_holds(half_run, tmp_path, capsys):
         assert cli.main(["replay", str(folder)]) == cli.EXIT_USER_ERROR
     assert "another process" in error_line(capsys)
     assert not (folder / "trajectory.json").exists()
+
+
+def test_resuming_an_unstarted_run_too_big_for_the_machine_says_what_to_do(tmp_path, capsys):
+    """An earlier version checked the memory a run needs only while evolving:
+    `--trials 10**30` left a run of generation 0 that could not go on.
+    Resuming it says that nothing is lost by starting again (a new run never
+    replaces a folder's run: another process may be about to start it)."""
+    folder = tmp_path / "run"
+    EvolutionRun.create(folder, short_frog(steps=5), SETTINGS, nthread=1)
+    document = files.read_checked_json(folder / "run.json", "run.json")
+    document["settings"]["trials_per_neuron"] = 10**30
+    files.write_checked_json(folder / "run.json", document)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert cli.main(["evolve", "--resume", str(folder)]) == cli.EXIT_USER_ERROR
+    line = error_line(capsys)
+    assert "the run needs at least" in line and "nothing is lost by deleting the folder" in line
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
