@@ -48,6 +48,8 @@ is_complete() {
 need_root() {
     [[ "$(id -u)" == 0 ]] || die "needs root (chroot, mount) to $1; run it as root (CI runs as root)"
     command -v unshare >/dev/null || die "unshare (util-linux) is missing"
+    unshare --mount --propagation private true 2>/dev/null \
+        || die "cannot make a mount namespace (unshare --mount): root without CAP_SYS_ADMIN?"
 }
 
 # in_root ROOT CMD...: CMD inside ROOT with /proc, /sys, /dev and the checkout
