@@ -17,7 +17,6 @@ import os
 import bpy
 import mathutils
 
-from ..frog_addon.evolve.esp import MIN_SUBPOP_SIZE
 from ..frog_addon.evolve.run import RunSettings
 from ..frog_addon.model.geometry import canonical_quat
 from ..frog_addon.model.spec import (
@@ -32,6 +31,7 @@ from ..frog_addon.model.spec import (
     WrapCylinder,
 )
 from ..frog_addon.model.validation import Problem
+from ..frog_addon.optimize.esp import MIN_SUBPOP_SIZE
 
 AXIS_VECTORS = {
     "X": mathutils.Vector((1.0, 0.0, 0.0)),

@@ -98,10 +98,10 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.evolve.cmaes import Cmaes, CmaesSettings
-from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
-from frog_addon.evolve.esp import Esp, EspSettings
 from frog_addon.experiment.statistics import mann_whitney_exact
+from frog_addon.optimize.cmaes import Cmaes, CmaesSettings
+from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
+from frog_addon.optimize.esp import Esp, EspSettings
 from lab import double_pole as dp
 
 N_HIDDEN = 5

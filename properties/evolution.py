@@ -5,8 +5,8 @@ belongs to this session of Blender)."""
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..frog_addon.evolve.esp import MIN_SUBPOP_SIZE
 from ..frog_addon.evolve.run import RunSettings
+from ..frog_addon.optimize.esp import MIN_SUBPOP_SIZE
 
 # The core's defaults (the paper's Table 2) and bounds, so that the UI offers
 # only what the engine accepts.

@@ -119,7 +119,7 @@ def probe_install(zip_path):
     )
 
     # The add-on's CMA-ES, on pycma from the zip's wheel: one generation.
-    cmaes = importlib.import_module(f"{addon_module}.frog_addon.evolve.cmaes")
+    cmaes = importlib.import_module(f"{addon_module}.frog_addon.optimize.cmaes")
     facts["cma_file"] = sys.modules["cma"].__file__
     facts["cma_version"] = sys.modules["cma"].__version__
     optimizer = cmaes.Cmaes(cmaes.CmaesSettings(2, 3), seed=1)

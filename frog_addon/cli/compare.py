@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import sys
 
-from ..evolve.algorithms import ALGORITHMS
+from ..optimize.algorithms import ALGORITHMS
 from .main import UserError, path_argument
 
 

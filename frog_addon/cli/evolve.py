@@ -24,7 +24,6 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from ..evolve.algorithms import ALGORITHM_NAMES, ALGORITHMS
 from ..evolve.run import (
     EvolutionRun,
     RunFolderError,
@@ -35,6 +34,7 @@ from ..evolve.run import (
 )
 from ..model import files
 from ..model.spec import CONTROL_MODES
+from ..optimize.algorithms import ALGORITHM_NAMES, ALGORITHMS
 from .main import (
     EXIT_USER_ERROR,
     UserError,

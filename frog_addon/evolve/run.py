@@ -74,8 +74,8 @@ from ..model.spec import (
     load_spec,
     save_spec,
 )
-from .algorithms import ALGORITHMS, make_optimizer, optimizer_from_state_dict
-from .esp import EspSettings
+from ..optimize.algorithms import ALGORITHMS, make_optimizer, optimizer_from_state_dict
+from ..optimize.esp import EspSettings
 from .old_folders import (
     never_checkpointed_message,
     trajectory_v2_is_current,
@@ -145,7 +145,7 @@ def estimated_memory_bytes(settings: RunSettings, shape, compiled) -> int:
         population = hidden * esp.neurons_evaluated * length
         extra = 0
     elif settings.algorithm == "cosyne":
-        from .cosyne import CosyneSettings
+        from ..optimize.cosyne import CosyneSettings
 
         networks = CosyneSettings(hidden, length).networks_per_generation
         population = networks * hidden * length

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evolve.algorithms import ALGORITHM_NAMES
-from ..evolve.cosyne import CosyneSettings
+from ..optimize.algorithms import ALGORITHM_NAMES
+from ..optimize.cosyne import CosyneSettings
 from ..sim.metrics import JumpRule, episode_metrics
 from .settings import MODES, CompareSettings
 from .statistics import mann_whitney_exact
@@ -167,7 +167,7 @@ def algorithm_settings_text(settings: CompareSettings) -> str:
             "improvement"
         )
     if settings.algorithm == "cosyne":
-        # the frog's CoSyNE is CosyneSettings' defaults (evolve/algorithms.py)
+        # the frog's CoSyNE is CosyneSettings' defaults (optimize/algorithms.py)
         cosyne = CosyneSettings(settings.n_hidden, genome_length=1)
         return (
             f"CoSyNE 1.1's defaults: {cosyne.population_size} networks, "

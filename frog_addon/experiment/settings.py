@@ -25,7 +25,7 @@ class CompareSettings:
     seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
     generations: int = RunSettings.generations
     algorithm: str = RunSettings.algorithm
-    """Evolution algorithm of every run (evolve.algorithms.ALGORITHMS)."""
+    """Evolution algorithm of every run (optimize.algorithms.ALGORITHMS)."""
     n_hidden: int = RunSettings.n_hidden
     subpop_size: int = RunSettings.subpop_size
     trials_per_neuron: int = RunSettings.trials_per_neuron

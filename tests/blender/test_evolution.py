@@ -103,7 +103,7 @@ def test_the_panel_evolves_with_cosyne_and_resumes_it(addon, tmp_path):
 def test_the_panel_evolves_with_cmaes_and_resumes_it(addon, tmp_path):
     # pycma is the extension's bundled wheel in an installed add-on (tests/
     # test_extension_install.py), the Blender line's venv's here.
-    cmaes = importlib.import_module(f"{addon.__name__}.frog_addon.evolve.cmaes")
+    cmaes = importlib.import_module(f"{addon.__name__}.frog_addon.optimize.cmaes")
     scene = tiny_frog(tmp_path, generations=2)
     scene.frog_jump.evolution.algorithm = "cmaes"
     assert bpy.ops.frog.evolve_start(name="cmaes") == {"FINISHED"}
@@ -149,7 +149,7 @@ def test_the_gpu_backend_without_mujoco_warp_is_refused_and_creates_nothing(addo
 
 def test_the_evolution_settings_offer_only_what_the_engine_accepts(addon):
     run_module = importlib.import_module(f"{addon.__name__}.frog_addon.evolve.run")
-    esp_module = importlib.import_module(f"{addon.__name__}.frog_addon.evolve.esp")
+    esp_module = importlib.import_module(f"{addon.__name__}.frog_addon.optimize.esp")
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     evolution = scene.frog_jump.evolution

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.evolve.esp import Esp, EspSettings
 from frog_addon.model import presets
+from frog_addon.optimize.esp import Esp, EspSettings
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
 

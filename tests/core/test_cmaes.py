@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from frog_addon.evolve.cmaes import Cmaes, CmaesSettings
+from frog_addon.optimize.cmaes import Cmaes, CmaesSettings
 
 
 def test_population_is_pycmas_default_and_the_start_its_mean_zero():

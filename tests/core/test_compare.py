@@ -274,7 +274,8 @@ def test_a_finished_run_is_reported_again_without_rebuilding_its_algorithm(tmp_p
     """Reopening a run rebuilds its algorithm; for CMA-ES that replays every
     generation through pycma (minutes for the frog), so a rerun of a finished
     report, and the report itself, read the checkpoint's files instead."""
-    from frog_addon.evolve import cmaes, run
+    from frog_addon.evolve import run
+    from frog_addon.optimize import cmaes
 
     one_seed = [*WITHOUT_ESP_OPTIONS, "--seeds", "1", "--algorithm", "cmaes", "--mode", "muscle"]
     assert cli.main(["compare", *one_seed, "--out", str(tmp_path)]) == 0

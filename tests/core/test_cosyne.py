@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
+from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
 
 
 def costs_of(generation):

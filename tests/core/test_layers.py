@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 CORE = Path(__file__).resolve().parents[2] / "frog_addon"
-LAYERS = ("model", "sim", "evolve", "experiment", "cli")
+LAYERS = ("model", "optimize", "sim", "evolve", "experiment", "cli")
 # Modules directly in frog_addon/: the package's docstring and `python -m frog_addon`.
 TOP = len(LAYERS)
 BLENDER_MODULES = {
@@ -103,6 +103,62 @@ def test_no_core_module_imports_upward_or_blender():
 def test_every_layer_has_modules_and_every_module_a_layer():
     folders = {path.relative_to(CORE).parts[0] for path in core_modules() if path.parent != CORE}
     assert folders == set(LAYERS)
+
+
+# What the optimizers may take from the layer below: numbers with the same bits
+# on every CPU and the JSON reader of settings dataclasses; nothing of the frog.
+OPTIMIZER_MAY_IMPORT = {"model.portable_math": None, "model.spec": {"dataclass_from_json"}}
+
+
+def frog_imports(relative_path: str, source: str) -> list[str]:
+    """Where an optimizer module (below frog_addon/optimize/) imports something of
+    the frog: any other layer of the core, or from model/ more than
+    OPTIMIZER_MAY_IMPORT allows."""
+    package = tuple(Path(relative_path).with_suffix("").parts)[:-1]
+    problems = []
+    tree = ast.parse(source, relative_path)
+    for node in sorted((n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)),
+                       key=lambda n: n.lineno):
+        if node.level == 0:
+            continue
+        base = package[: len(package) - (node.level - 1)]
+        base += tuple(node.module.split(".")) if node.module else ()
+        targets = ([(base, {a.name for a in node.names})] if len(base) > 1 else
+                   [((*base, a.name), None) for a in node.names])
+        for target, names in targets:
+            if target[0] == "optimize":
+                continue
+            key = ".".join(target)
+            allowed = OPTIMIZER_MAY_IMPORT.get(key, set())
+            if key not in OPTIMIZER_MAY_IMPORT or (allowed is not None and not names <= allowed):
+                shown = "." * node.level + (node.module or "")
+                problems.append(f"{relative_path}:{node.lineno}: imports "
+                                f"{sorted(names) if names else target[-1]} from {shown}, "
+                                f"which is the frog's")
+    return problems
+
+
+def test_the_optimizers_import_nothing_of_the_frog():
+    modules = sorted((CORE / "optimize").rglob("*.py"))
+    assert modules
+    problems = []
+    for path in modules:
+        problems += frog_imports(path.relative_to(CORE).as_posix(), path.read_text())
+    assert problems == []
+
+
+def test_the_optimizer_check_finds_what_it_looks_for():
+    assert frog_imports("optimize/esp.py", "from ..model import portable_math\n"
+                        "from ..model.spec import dataclass_from_json\n"
+                        "from .esp import Esp\n") == []
+    assert frog_imports("optimize/esp.py", "def f():\n    from ..sim.controller import X\n"
+                        "from ..model.spec import FrogSpec, dataclass_from_json\n"
+                        "from .. import sim\n") == [
+        "optimize/esp.py:2: imports ['X'] from ..sim.controller, which is the frog's",
+        "optimize/esp.py:3: imports ['FrogSpec', 'dataclass_from_json'] from ..model.spec, "
+        "which is the frog's",
+        "optimize/esp.py:4: imports sim from .., which is the frog's",
+    ]
 
 
 # (module below frog_addon/, its source, what the check must say about it)

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from frog_addon.evolve.cmaes import Cmaes, CmaesSettings
-from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
-from frog_addon.evolve.esp import Esp, EspSettings
+from frog_addon.optimize.cmaes import Cmaes, CmaesSettings
+from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
+from frog_addon.optimize.esp import Esp, EspSettings
 
 H, L = 3, 5
 
@@ -119,8 +119,8 @@ def test_a_foreign_state_is_refused(make):
 
 
 def test_the_registry_makes_and_restores_each_algorithm():
-    from frog_addon.evolve import cmaes
-    from frog_addon.evolve.algorithms import (
+    from frog_addon.optimize import cmaes
+    from frog_addon.optimize.algorithms import (
         ALGORITHMS,
         CMAES_STATE_FORMAT,
         make_optimizer,

@@ -11,9 +11,6 @@ import numpy as np
 import pytest
 from frogs import assert_same_run, short_frog
 
-from frog_addon.evolve.cmaes import CmaesSettings
-from frog_addon.evolve.cosyne import CosyneSettings
-from frog_addon.evolve.esp import EspSettings
 from frog_addon.evolve.run import (
     CHECKPOINT_FILE,
     RUN_FILE,
@@ -27,6 +24,9 @@ from frog_addon.evolve.run import (
 from frog_addon.evolve.trajectory import TRAJECTORY_JSON, replay
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.model import presets
+from frog_addon.optimize.cmaes import CmaesSettings
+from frog_addon.optimize.cosyne import CosyneSettings
+from frog_addon.optimize.esp import EspSettings
 
 SMALL = RunSettings(
     mode="skeleton",

@@ -351,8 +351,8 @@ def test_the_fully_recurrent_network_acts_with_its_first_unit():
 
 
 def test_runs_driven_together_equal_runs_driven_alone():
-    from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
-    from frog_addon.evolve.esp import Esp, EspSettings
+    from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
+    from frog_addon.optimize.esp import Esp, EspSettings
     from lab import bench_double_pole as bench
 
     def optimizers():
@@ -480,7 +480,7 @@ def originals_protocol_plainly(optimizer, task, network, budget):
     SOLVED_STEPS per network, fitness = steps, stop at the first network that
     balances them all, counted at its place; an ESP lesion test counts the
     unlesioned network's episode too. (count or None, lesion tests seen)."""
-    from frog_addon.evolve.esp import Esp
+    from frog_addon.optimize.esp import Esp
 
     count = lesions = 0
     while count < budget:
@@ -497,8 +497,8 @@ def originals_protocol_plainly(optimizer, task, network, budget):
 
 
 def test_the_originals_protocol_counts_every_episode_to_the_first_solver(monkeypatch):
-    from frog_addon.evolve.cosyne import Cosyne, CosyneSettings
-    from frog_addon.evolve.esp import Esp, EspSettings
+    from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
+    from frog_addon.optimize.esp import Esp, EspSettings
     from lab import bench_double_pole as bench
 
     monkeypatch.setattr(dp, "SOLVED_STEPS", 200)  # short, so that small runs solve it
