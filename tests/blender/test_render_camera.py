@@ -86,6 +86,7 @@ def test_every_scene_the_add_on_makes_has_a_camera_that_renders(addon, tmp_path)
     for scene in bpy.data.scenes:
         assert scene.camera is not None and scene.camera.get(stage.CAMERA_MARK), scene.name
         scene.render.resolution_percentage = 10
+        scene.eevee.taa_render_samples = 1  # the new scene's EEVEE: 64 take minutes on a CPU
         scene.render.filepath = str(tmp_path / f"{scene.name}.png")
         assert bpy.ops.render.render(write_still=True, scene=scene.name) == {"FINISHED"}
         assert (tmp_path / f"{scene.name}.png").exists()

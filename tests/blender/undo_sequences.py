@@ -283,7 +283,8 @@ def main(argv):
         sys.stdout.flush()
         sys.stderr.flush()
         addon.unregister()
-    # the bpy module can hang in its exit after a file was opened; the status is known
+    # the status is known: the bpy module's own exit can hang (it does with the add-on left
+    # registered), which would turn a verdict into a timeout
     os._exit(status)
 
 
