@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model import files
 from ..model.spec import FrogSpec, SpecFormatError, load_spec, save_spec
-from .old_folders import example_specs_to_try, example_with_limits_of_then
+from ..sim.old_folders import example_specs_to_try, example_with_limits_of_then
 from .run import EvolutionRun, RunFolderError, RunSettings, read_json, read_npz
 
 EXAMPLE_FORMAT = "frog_addon.example_run"

@@ -76,7 +76,7 @@ from ..model.spec import (
 )
 from ..optimize.algorithms import ALGORITHMS, make_optimizer, optimizer_from_state_dict
 from ..optimize.esp import EspSettings
-from .old_folders import (
+from ..sim.old_folders import (
     never_checkpointed_message,
     trajectory_v2_is_current,
     with_recorded_physics,

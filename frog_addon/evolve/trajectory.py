@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.files import FileFormatError
-from .old_folders import TRAJECTORY_ARRAYS_SINCE_V2
+from ..sim.old_folders import TRAJECTORY_ARRAYS_SINCE_V2
 
 TRAJECTORY_FORMAT = "frog_addon.trajectory"
 TRAJECTORY_VERSION = 3

@@ -15,7 +15,6 @@ import mujoco
 import numpy as np
 import pytest
 
-from frog_addon.evolve.old_folders import recorded_joint_limits
 from frog_addon.model.spec import JointLimits
 from frog_addon.model.validation import validate
 from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range
@@ -26,6 +25,7 @@ from frog_addon.sim.mjcf import (
     joint_limits,
     same_joint_limits,
 )
+from frog_addon.sim.old_folders import recorded_joint_limits
 from frog_addon.sim.variants import preset
 
 MODES = ("muscle", "skeleton")
