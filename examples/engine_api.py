@@ -16,12 +16,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository root
 
 from frog_addon.evolve.run import EvolutionRun, RunSettings  # noqa: E402
-from frog_addon.evolve.trajectory import load_trajectory, replay, save_trajectory  # noqa: E402
 from frog_addon.model import presets  # noqa: E402
 from frog_addon.model.spec import save_spec  # noqa: E402
 from frog_addon.model.validation import validate  # noqa: E402
 from frog_addon.sim import mjcf  # noqa: E402
 from frog_addon.sim.metrics import episode_metrics  # noqa: E402
+from frog_addon.sim.trajectory import load_trajectory, replay, save_trajectory  # noqa: E402
 
 QUICK = os.environ.get("FROG_EXAMPLE_QUICK") == "1"
 

@@ -48,7 +48,7 @@ def a_trajectory(addon):
     from importlib import import_module
 
     mjcf = import_module(f"{core.__name__}.sim.mjcf")
-    trajectory = import_module(f"{core.__name__}.evolve.trajectory")
+    trajectory = import_module(f"{core.__name__}.sim.trajectory")
     evaluation = import_module(f"{core.__name__}.sim.evaluation")
     compiled = mjcf.build_model(import_module(f"{core.__name__}.model.presets").paper_frog())
     shape = evaluation.ControlIO.of(compiled.layout, True).network_shape(20)

@@ -48,12 +48,12 @@ from pathlib import Path
 import numpy as np
 
 from frog_addon.evolve.run import RunSettings
-from frog_addon.evolve.trajectory import replay
 from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
 from frog_addon.sim.metrics import episode_metrics
+from frog_addon.sim.trajectory import replay
 from frog_addon.sim.variants import preset
 from lab.physics_candidates import CANDIDATES, REFERENCE, V1, Candidate
 

@@ -50,8 +50,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from frog_addon.evolve.trajectory import replay
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from frog_addon.sim.trajectory import replay
 from lab import guards
 from lab.physics_audit import audit_genome
 from lab.physics_candidates import (

@@ -82,8 +82,8 @@ class FROG_OT_bake_comparison(bpy.types.Operator):
 
     def execute(self, context):
         from ..frog_addon.evolve.run import best_trajectory
-        from ..frog_addon.evolve.trajectory import relabelled_trajectory
         from ..frog_addon.model.spec import relabelled
+        from ..frog_addon.sim.trajectory import relabelled_trajectory
 
         runs = []
         for mode, folder in (("skeleton", self.skeleton_run), ("muscle", self.muscle_run)):

@@ -14,9 +14,9 @@ from bpy.props import EnumProperty, StringProperty
 
 from ..adapters import core_to_blender, stage
 from ..frog_addon.evolve.example_runs import ExampleError, load_example, shipped_examples
-from ..frog_addon.evolve.trajectory import relabelled_trajectory
 from ..frog_addon.model.spec import relabelled
 from ..frog_addon.sim.metrics import episode_metrics
+from ..frog_addon.sim.trajectory import relabelled_trajectory
 from .authoring import frame_in_views
 
 NO_EXAMPLE = "NONE"

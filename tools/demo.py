@@ -119,7 +119,7 @@ def main(argv=None):
     addon = load_addon()
     addon.register()
     session_module = addon.operators.session
-    trajectory_module = importlib.import_module(f"{addon.__name__}.frog_addon.evolve.trajectory")
+    trajectory_module = importlib.import_module(f"{addon.__name__}.frog_addon.sim.trajectory")
 
     print(f"demo: Blender {bpy.app.version_string} (bpy module), {os.cpu_count()} cores,"
           f" output in {out}", flush=True)

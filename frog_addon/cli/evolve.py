@@ -472,8 +472,8 @@ def _replay(arguments) -> int:
 
 def _replay_example(arguments) -> int:
     from ..evolve.example_runs import ExampleError, load_example
-    from ..evolve.trajectory import save_trajectory
     from ..sim.metrics import episode_metrics
+    from ..sim.trajectory import save_trajectory
 
     if arguments.out is None:
         raise UserError(f"{arguments.run} is an example run: give --out FOLDER for its replay")
@@ -497,7 +497,7 @@ def _replay_example(arguments) -> int:
 def _holds_only_a_trajectory(folder: Path) -> bool:
     """A folder an example's replay went into before: its trajectory, and no
     run, example or report whose own trajectory (or files) a replay would replace."""
-    from ..evolve.trajectory import TrajectoryFormatError, read_trajectory_meta
+    from ..sim.trajectory import TrajectoryFormatError, read_trajectory_meta
 
     if any((folder / name).exists() for name in OWNERS_OF_A_TRAJECTORY):
         return False

@@ -96,7 +96,7 @@ class ExampleRun:
 
     def _replay_on(self, spec: FrogSpec):
         from ..sim.mjcf import build_model
-        from .trajectory import replay
+        from ..sim.trajectory import replay
 
         return replay(build_model(spec, self.settings.mode), self.genome, self.settings.symmetric)
 
@@ -129,7 +129,7 @@ def save_network_example(folder, spec: FrogSpec, settings: RunSettings, genome: 
     builds it, so a load replays to it bit for bit; `source` must say where
     the network came from."""
     from ..sim.mjcf import build_model
-    from .trajectory import replay
+    from ..sim.trajectory import replay
 
     genome = np.asarray(genome, dtype=np.float64)
     fitness = replay(build_model(spec, settings.mode), genome, settings.symmetric).fitness

@@ -22,8 +22,8 @@ from dataclasses import dataclass, replace
 from ..model.spec import FrogSpec
 from ..sim.evaluation import ControlIO
 from ..sim.mjcf import build_model
+from ..sim.trajectory import Trajectory, replay
 from .run import EvolutionRun
-from .trajectory import Trajectory, replay
 
 
 class QuickCheckError(ValueError):

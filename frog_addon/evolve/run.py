@@ -81,7 +81,7 @@ from ..sim.old_folders import (
     trajectory_v2_is_current,
     with_recorded_physics,
 )
-from .trajectory import TRAJECTORY_JSON, Trajectory, load_trajectory, replay, save_trajectory
+from ..sim.trajectory import TRAJECTORY_JSON, Trajectory, load_trajectory, replay, save_trajectory
 
 RUN_FORMAT = "frog_addon.run"
 CHECKPOINT_FORMAT = "frog_addon.checkpoint"
@@ -959,7 +959,7 @@ def trajectory_is_current(folder) -> bool:
     network (trajectory.genome_sha256); in a version 2 file, which has none, by
     the rule of the code that wrote it: saved after the last checkpoint (file
     times). A version 1 file (no floor contacts) is never current."""
-    from .trajectory import TrajectoryFormatError, genome_sha256, read_trajectory_meta
+    from ..sim.trajectory import TrajectoryFormatError, genome_sha256, read_trajectory_meta
 
     folder = Path(folder)
     try:

@@ -74,7 +74,7 @@ def run_name(mode: str, seed: int) -> str:
 def finished_run(folder: Path):
     """(RunRow, trajectory) of any finished, replayed run folder (`evolve`'s
     or compare's), its mode and seed read from its run.json."""
-    from ..evolve.trajectory import load_trajectory
+    from ..sim.trajectory import load_trajectory
 
     try:
         settings = read_run_folder(folder)[0]
@@ -403,7 +403,7 @@ class Comparison:
 
     def collect(self):
         """(rows, histories, trajectories, missing) of the finished runs."""
-        from ..evolve.trajectory import load_trajectory
+        from ..sim.trajectory import load_trajectory
 
         rows, histories, trajectories, missing = [], {}, {}, []
         for seed in self.settings.seeds:

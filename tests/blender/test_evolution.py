@@ -9,7 +9,7 @@ import mathutils
 
 from tools.checkout import load_addon
 
-TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.evolve.trajectory")
+TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.sim.trajectory")
 
 
 def session_module():

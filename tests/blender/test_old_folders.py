@@ -10,7 +10,7 @@ import bpy
 from tools.checkout import REPO_ROOT, load_addon
 
 FIXTURES = REPO_ROOT / "tests" / "fixtures" / "run_format_v1"
-TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.evolve.trajectory")
+TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.sim.trajectory")
 
 
 def test_a_d344828_run_bakes_and_its_example_loads(addon, tmp_path):

@@ -11,9 +11,9 @@ import pytest
 from frog_addon.cli.evolve import EXIT_UNSTABLE
 from frog_addon.cli.main import main
 from frog_addon.evolve.run import MUJOCO_LOG_FILE, best_trajectory
-from frog_addon.evolve.trajectory import load_trajectory
 from frog_addon.model import presets
 from frog_addon.model.spec import save_spec
+from frog_addon.sim.trajectory import load_trajectory
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--hidden", "3", "--subpop-size", "4", "--trials", "1", "--seed", "2", "--threads", "2"]

@@ -11,12 +11,12 @@ from frogs import comparable
 
 from frog_addon.cli import main as cli
 from frog_addon.evolve.run import EvolutionRun
-from frog_addon.evolve.trajectory import load_trajectory
 from frog_addon.experiment.compare import Comparison, default_spec
 from frog_addon.experiment.report import RunRow, mode_test_markdown
 from frog_addon.experiment.settings import CompareError, CompareSettings
 from frog_addon.experiment.statistics import mann_whitney_exact
 from frog_addon.model import files
+from frog_addon.sim.trajectory import load_trajectory
 
 TINY = [
     "--seeds", "2", "--generations", "2", "--subpop-size", "4", "--trials", "2",

@@ -12,10 +12,10 @@ from frogs import short_frog
 
 from frog_addon.cli import main as cli
 from frog_addon.evolve.run import EvolutionRun, RunFolderError, RunSettings, read_run_folder
-from frog_addon.evolve.trajectory import TrajectoryFormatError, read_trajectory_meta
 from frog_addon.experiment.compare import read_compare_file
 from frog_addon.experiment.settings import CompareError, CompareSettings
 from frog_addon.model import files
+from frog_addon.sim.trajectory import TrajectoryFormatError, read_trajectory_meta
 
 SETTINGS = RunSettings(mode="muscle", generations=2, n_hidden=2, subpop_size=4,
                        trials_per_neuron=1, seed=1)

@@ -16,7 +16,7 @@ from frog_addon.evolve.example_runs import (
     save_example,
 )
 from frog_addon.evolve.run import EvolutionRun, RunSettings
-from frog_addon.evolve.trajectory import load_trajectory, replay
+from frog_addon.sim.trajectory import load_trajectory, replay
 
 
 @pytest.fixture(scope="module", params=["muscle", "skeleton"])

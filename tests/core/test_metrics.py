@@ -6,7 +6,6 @@ import json
 import numpy as np
 import pytest
 
-from frog_addon.evolve.trajectory import Trajectory, load_trajectory, replay, save_trajectory
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import ControlIO
@@ -17,6 +16,7 @@ from frog_addon.sim.metrics import (
     cumulative_distance,
     episode_metrics,
 )
+from frog_addon.sim.trajectory import Trajectory, load_trajectory, replay, save_trajectory
 
 STEP = 1.0 / 60.0
 LIGHT = np.array([5.0, 0.0, 0.05])

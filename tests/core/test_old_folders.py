@@ -23,7 +23,6 @@ from frog_addon.evolve.run import (
     read_run_folder,
     trajectory_is_current,
 )
-from frog_addon.evolve.trajectory import load_trajectory, read_trajectory_meta, replay
 from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.sim.mjcf import (
@@ -32,6 +31,7 @@ from frog_addon.sim.mjcf import (
     build_model,
     mjcf_differences,
 )
+from frog_addon.sim.trajectory import load_trajectory, read_trajectory_meta, replay
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "run_format_v1"
 

@@ -21,12 +21,12 @@ from frog_addon.evolve.run import (
     best_trajectory,
     history_fitness,
 )
-from frog_addon.evolve.trajectory import TRAJECTORY_JSON, replay
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.model import presets
 from frog_addon.optimize.cmaes import CmaesSettings
 from frog_addon.optimize.cosyne import CosyneSettings
 from frog_addon.optimize.esp import EspSettings
+from frog_addon.sim.trajectory import TRAJECTORY_JSON, replay
 
 SMALL = RunSettings(
     mode="skeleton",
@@ -466,7 +466,7 @@ def test_resuming_removes_the_temporaries_a_killed_run_left(tmp_path):
 
 def test_a_trajectory_is_current_only_for_its_checkpoints_best_network(tmp_path):
     from frog_addon.evolve.run import trajectory_is_current
-    from frog_addon.evolve.trajectory import replay, save_trajectory
+    from frog_addon.sim.trajectory import replay, save_trajectory
 
     folder = tmp_path / "run"
     run = EvolutionRun.create(folder, short_frog(), SMALL)

@@ -8,16 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from frog_addon.evolve.trajectory import (
+from frog_addon.model import presets
+from frog_addon.model.files import sha256_of_json
+from frog_addon.sim import mjcf
+from frog_addon.sim.evaluation import BatchEvaluator
+from frog_addon.sim.trajectory import (
     TrajectoryFormatError,
     load_trajectory,
     replay,
     save_trajectory,
 )
-from frog_addon.model import presets
-from frog_addon.model.files import sha256_of_json
-from frog_addon.sim import mjcf
-from frog_addon.sim.evaluation import BatchEvaluator
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -81,7 +81,7 @@ def test_loading_does_not_need_mujoco(tmp_path, replayed):
     save_trajectory(replayed[3], tmp_path)
     code = (
         "import sys; sys.modules['mujoco'] = None\n"  # any import of mujoco now fails
-        "from frog_addon.evolve.trajectory import load_trajectory\n"
+        "from frog_addon.sim.trajectory import load_trajectory\n"
         f"t = load_trajectory({str(tmp_path)!r})\n"
         "assert 'mujoco' not in [m for m in sys.modules if sys.modules[m] is not None]\n"
         "print(t.n_frames)\n"
