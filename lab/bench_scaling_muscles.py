@@ -10,7 +10,10 @@ in this process, what the command line does:
 - validate: sim.analysis.validate_model (the structural checks, the moment-arm
   sweeps of every joint and joint pair), as `python -m frog_addon validate`;
 - export: sim.analysis.check_model and sim.mjcf.build_model (the probe, the
-  measurements, the final MJCF compiled by MuJoCo), as `... export`.
+  measurements, the final MJCF compiled by MuJoCo), as `... export`;
+- compile: MuJoCo's compiler alone (mujoco.MjModel.from_xml_string) on the
+  exported MJCF, once (an export compiles a model of all the muscles three
+  times: the check's probe, the export's probe, the exported model).
 
 Prints the process's CPU time and the wall clock of each, their growth
 against the smallest count, and the slope of log(time) against log(muscles):
@@ -25,6 +28,8 @@ import dataclasses
 import math
 import os
 import time
+
+import mujoco
 
 from frog_addon.model.presets import paper_frog
 from frog_addon.sim.analysis import check_model, validate_model
@@ -52,6 +57,8 @@ def timed(work) -> tuple[float, float]:
 
 
 def fitted_slope(xs, ys) -> float:
+    if min(ys) <= 0:  # below the clock's resolution
+        return math.nan
     lx, ly = [math.log(x) for x in xs], [math.log(y) for y in ys]
     mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
     return sum((a - mx) * (b - my) for a, b in zip(lx, ly, strict=True)) / sum(
@@ -73,26 +80,32 @@ def main() -> None:
         problems = []
         validate_cpu, validate_wall = timed(lambda: problems.extend(validate_model(spec)))  # noqa: B023
         assert not [p for p in problems if p.severity == "error"], problems[:3]
-        export_cpu, export_wall = timed(lambda: (check_model(spec), build_model(spec)))  # noqa: B023
-        rows.append((n, validate_cpu, validate_wall, export_cpu, export_wall))
+        exported = []
+        export_cpu, export_wall = timed(
+            lambda: (check_model(spec), exported.append(build_model(spec))))  # noqa: B023
+        compile_cpu, _ = timed(lambda: mujoco.MjModel.from_xml_string(exported[0].xml))  # noqa: B023
+        rows.append((n, validate_cpu, validate_wall, export_cpu, export_wall, compile_cpu))
         print(f"  {n} muscles: validate {validate_cpu:.2f} s CPU ({validate_wall:.2f} s wall), "
-              f"export {export_cpu:.2f} s CPU ({export_wall:.2f} s wall)", flush=True)
+              f"export {export_cpu:.2f} s CPU ({export_wall:.2f} s wall), "
+              f"one compile {compile_cpu:.3f} s CPU", flush=True)
     print("\n| muscles | validate CPU s | wall s | growth | slope | export CPU s | wall s | "
-          "growth | slope |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for i, (n, vc, vw, ec, ew) in enumerate(rows):
+          "growth | slope | compile CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for i, (n, vc, vw, ec, ew, cc) in enumerate(rows):
         cells = [str(n)]
         for cpu, wall, column in ((vc, vw, 1), (ec, ew, 3)):
             growth = cpu / rows[0][column]
             slope = "" if i == 0 else (
                 f"{math.log(cpu / rows[i - 1][column]) / math.log(n / rows[i - 1][0]):.2f}")
             cells += [f"{cpu:.2f}", f"{wall:.2f}", f"{growth:.1f}x", slope]
+        cells.append(f"{cc:.3f}")
         print("| " + " | ".join(cells) + " |")
     if len(rows) > 1:
         ns = [r[0] for r in rows]
         print(f"\nfitted slope of log(CPU time) against log(muscles): validate "
               f"{fitted_slope(ns, [r[1] for r in rows]):.2f}, export "
-              f"{fitted_slope(ns, [r[3] for r in rows]):.2f} (1: linear, 2: quadratic)")
+              f"{fitted_slope(ns, [r[3] for r in rows]):.2f}, MuJoCo's compile "
+              f"{fitted_slope(ns, [r[5] for r in rows]):.2f} (1: linear, 2: quadratic)")
 
 
 if __name__ == "__main__":
