@@ -569,13 +569,16 @@ def read_original_results(path: Path, budget: int) -> dict:
     return results
 
 
-def read_programs(path: Path = ORIGINALS_FILE) -> dict:
+def read_programs(seeds: range | None = None, path: Path = ORIGINALS_FILE) -> dict:
     """{algorithm: [evaluations to solve per seed, None where unsolved]} of the
-    original programs' runs (docs/results/double_pole_originals.jsonl)."""
+    original programs' runs (docs/results/double_pole_originals.jsonl) of
+    `seeds` (their own seeds; all where None)."""
     programs: dict[str, list] = {}
     for line in path.read_text().splitlines():
         if line.strip():
             entry = json.loads(line)
+            if seeds is not None and entry["seed"] not in seeds:
+                continue
             programs.setdefault(entry["algorithm"], []).append(
                 entry["evaluations"] if entry["solved"] else None)
     return programs
@@ -590,8 +593,9 @@ def spread(counts: list[int | None], seeds: int) -> str:
 
 
 def report_originals(algorithms: list[str], seeds: range, results: dict, budget: int) -> None:
-    """The original programs' figures and ours side by side, per algorithm."""
-    programs = read_programs()
+    """The original programs' figures and ours side by side, per algorithm
+    (the programs' runs of the same seed numbers, which are their own seeds)."""
+    programs = read_programs(seeds)
     for algorithm in algorithms:
         task, network = ORIGINAL_SETUPS[algorithm]
         theirs = programs.get(algorithm, [])
@@ -599,7 +603,8 @@ def report_originals(algorithms: list[str], seeds: range, results: dict, budget:
         ours = [results[algorithm, seed][0] for seed in finished]
         print(f"\n{algorithm}: {ORIGINAL_PROGRAMS[algorithm]}'s protocol ({task} task, {network} "
               f"network of {N_HIDDEN} units); episodes to the first 100,000-step network")
-        print(f"  {ORIGINAL_PROGRAMS[algorithm]} (the program): {spread(theirs, len(theirs))}")
+        span = f"seeds {seeds.start}..{seeds.stop - 1}"
+        print(f"  {ORIGINAL_PROGRAMS[algorithm]} (the program, {span}): {spread(theirs, len(theirs))}")
         note = ("" if len(finished) == len(seeds)
                 else f" ({len(finished)} of {len(seeds)} seeds finished)")
         print(f"  ours{note}: {spread(ours, len(finished))}")

@@ -13,8 +13,9 @@ are counted by their rank sums, not listed: twice a mid-rank is an integer,
 and the number of n-subsets with each sum of doubled ranks is built one
 pooled value at a time (a subset-sum count).
 
-Sharp edge: the counts are 64-bit integers; samples whose C(n + m, n) exceeds
-`MAX_SPLITS` (about 30 and 30) are refused rather than approximated.
+Sharp edge: the counts are exact integers (64-bit up to 2**62 splits,
+Python's beyond, slower); samples of more than `MAX_VALUES` values together
+are refused rather than approximated.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MAX_SPLITS = 2**62
+MAX_VALUES = 200
 # U's are multiples of 1/2; this absorbs the rounding of mid-rank sums
 TOLERANCE = 1e-9
 
@@ -65,13 +66,13 @@ def mann_whitney_exact(first, second) -> MannWhitney:
     if not (np.isfinite(first).all() and np.isfinite(second).all()):
         raise ValueError("the samples must be finite numbers")
     splits = math.comb(n + m, n)
-    if splits > MAX_SPLITS:
-        raise ValueError(f"{splits} splits of the ranks is too many to count exactly")
+    if n + m > MAX_VALUES:
+        raise ValueError(f"{n + m} values are too many to count their splits exactly")
     ranks = midranks(np.concatenate([first, second]))
     offset = n * (n + 1) / 2
     observed = ranks[:n].sum() - offset
     doubled = np.rint(2 * ranks).astype(np.int64)
-    counts = _subset_sum_counts(doubled, n)  # [s]: n-subsets whose doubled ranks sum to s
+    counts = _subset_sum_counts(doubled, n, splits)  # [s]: n-subsets of doubled rank sum s
     u_all = np.arange(counts.size) / 2 - offset
     centre = n * m / 2
     extreme = np.abs(u_all - centre) >= abs(observed - centre) - TOLERANCE
@@ -79,16 +80,18 @@ def mann_whitney_exact(first, second) -> MannWhitney:
         u=float(observed),
         n_first=n,
         n_second=m,
-        p_two_sided=int(counts[extreme].sum()) / splits,
+        p_two_sided=float(int(counts[extreme].sum()) / splits),
         splits=splits,
     )
 
 
-def _subset_sum_counts(values: np.ndarray, size: int) -> np.ndarray:
+def _subset_sum_counts(values: np.ndarray, size: int, subsets: int) -> np.ndarray:
     """counts[s]: how many subsets of `size` of the non-negative integers
-    `values` (positions distinct) sum to s, for s = 0 .. values.sum()."""
+    `values` (positions distinct) sum to s, for s = 0 .. values.sum();
+    `subsets`, C(len(values), size), bounds every count."""
     total = int(values.sum())
-    counts = np.zeros((size + 1, total + 1), dtype=np.int64)
+    dtype = np.int64 if subsets <= 2**62 else object  # object: Python's exact ints
+    counts = np.zeros((size + 1, total + 1), dtype=dtype)
     counts[0, 0] = 1
     for taken, value in enumerate(values.tolist(), 1):
         # from the largest subset down, so each value joins a subset once

@@ -43,7 +43,7 @@ def test_the_published_value_for_five_and_five():
 
 def test_random_samples_match_the_independent_count():
     rng = np.random.default_rng(11)
-    for n, m in ((3, 4), (6, 6), (10, 10), (7, 9), (20, 20), (20, 13)):
+    for n, m in ((3, 4), (6, 6), (10, 10), (7, 9), (20, 20), (20, 13), (40, 40)):
         first, second = rng.normal(size=n), rng.normal(0.5, size=m)
         test = mann_whitney_exact(first, second)
         assert test.p_two_sided == pytest.approx(reference_p(test.u, n, m), rel=1e-12)
@@ -66,7 +66,7 @@ def test_bad_samples_are_refused():
     with pytest.raises(ValueError, match="finite"):
         mann_whitney_exact([np.inf], [1.0])
     with pytest.raises(ValueError, match="too many"):
-        mann_whitney_exact(np.arange(40.0), np.arange(40.0))
+        mann_whitney_exact(np.arange(101.0), np.arange(100.0))
 
 
 def test_tied_samples_match_every_split_listed():

@@ -535,7 +535,7 @@ def test_the_originals_report_sets_ours_beside_the_programs(tmp_path, monkeypatc
     from frog_addon.experiment.statistics import mann_whitney_exact
     from lab import bench_double_pole as bench
 
-    programs = bench.read_programs()
+    programs = bench.read_programs(range(1, 21))
     assert {name: len(counts) for name, counts in programs.items()} == {"esp": 20, "cosyne": 20}
     results = tmp_path / "results.jsonl"
     ours = [2000 + 100 * seed for seed in range(1, 6)]  # seeds 1-5 of cosyne; seed 6 unsolved
@@ -553,11 +553,13 @@ def test_the_originals_report_sets_ours_beside_the_programs(tmp_path, monkeypatc
         "9000", "--first-seed", "1", "--seeds", "8", "--results", str(results), "--report-only"])
     bench.main()
     out = capsys.readouterr().out
-    assert "CoSyNE 1.1 (the program): success 20/20, mean 3,231, median 2,828" in out
+    assert "CoSyNE 1.1 (the program, seeds 1..8): success 8/8" in out
     assert "ours (6 of 8 seeds finished): success 5/6, mean 2,300, median 2,300" in out
-    ratio = 2300 / statistics.median(programs["cosyne"])
+    theirs = bench.read_programs(range(1, 9))["cosyne"]
+    assert len(theirs) == 8
+    ratio = 2300 / statistics.median(theirs)
     assert f"median ours / program: {ratio:.2f} (target <= 1.25: NOT met)" in out  # one unsolved
-    expected = mann_whitney_exact(ours + [9000], programs["cosyne"])
+    expected = mann_whitney_exact(ours + [9000], theirs)
     assert f"p = {expected.p_two_sided:.3g}" in out
     assert ">= 200 held in 1 of 5" in out
     with pytest.raises(SystemExit):  # cmaes has no original program here
