@@ -604,7 +604,8 @@ def report_originals(algorithms: list[str], seeds: range, results: dict, budget:
         print(f"\n{algorithm}: {ORIGINAL_PROGRAMS[algorithm]}'s protocol ({task} task, {network} "
               f"network of {N_HIDDEN} units); episodes to the first 100,000-step network")
         span = f"seeds {seeds.start}..{seeds.stop - 1}"
-        print(f"  {ORIGINAL_PROGRAMS[algorithm]} (the program, {span}): {spread(theirs, len(theirs))}")
+        program = ORIGINAL_PROGRAMS[algorithm]
+        print(f"  {program} (the program, {span}): {spread(theirs, len(theirs))}")
         note = ("" if len(finished) == len(seeds)
                 else f" ({len(finished)} of {len(seeds)} seeds finished)")
         print(f"  ours{note}: {spread(ours, len(finished))}")
