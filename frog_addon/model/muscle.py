@@ -11,6 +11,7 @@ force is clamped to [0, max_pull].
 
     pull = muscle_force(z, length_m, velocity_m_s, law)
     g0, g1, g2 = affine_gain(law)     # MuJoCo's gainprm for a general actuator
+    law = law_of(spec.muscle("knee_ext.L"), natural_length_m)   # a spec's muscle's MuscleLaw
 
 MuJoCo's `general` actuator with `gaintype="affine"` produces
 `ctrl * (g0 + g1 * length + g2 * velocity)`, and a positive actuator force
@@ -25,6 +26,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from .spec import FrogSpec, VirtualMuscle
+
+# Pull of a stretched muscle, as a multiple of U, when the muscle leaves
+# max_pull_n unset: eccentric force of real muscle tops out near 1.5-2 x
+# isometric.
+DEFAULT_MAX_PULL_PER_U = 2.0
 
 
 @dataclass(frozen=True)
@@ -72,3 +80,22 @@ def affine_gain(law: MuscleLaw) -> tuple[float, float, float]:
 def actuator_force_range(law: MuscleLaw) -> tuple[float, float]:
     """MuJoCo forcerange: a pull of at most max_pull, never a push."""
     return (-law.max_pull_n, 0.0)
+
+
+def muscle_law(spec: FrogSpec, muscle_name: str, natural_length_m: float) -> MuscleLaw:
+    return law_of(spec.muscle(muscle_name), natural_length_m)
+
+
+def law_of(muscle: VirtualMuscle, natural_length_m: float) -> MuscleLaw:
+    """`muscle_law` of a muscle at hand (a loop over every muscle must not look
+    each one up by name: that would grow with the square of their number)."""
+    max_pull = muscle.max_pull_n
+    if max_pull is None:
+        max_pull = DEFAULT_MAX_PULL_PER_U * muscle.max_force_n
+    return MuscleLaw(
+        elastic_k_per_m=muscle.elastic_k_per_m,
+        viscous_b_s_per_m=muscle.viscous_b_s_per_m,
+        natural_length_m=natural_length_m,
+        max_force_n=muscle.max_force_n,
+        max_pull_n=max_pull,
+    )

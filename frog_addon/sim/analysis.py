@@ -43,10 +43,10 @@ import mujoco
 import numpy as np
 
 from ..model.geometry import dot, norm
-from ..model.muscle import muscle_force
+from ..model.muscle import law_of, muscle_force
 from ..model.spec import FrogSpec, HingeJoint, WrapCylinder
 from ..model.validation import ModelError, Problem, errors, validate
-from .mjcf import ProbeModel, build_probe, law_of, probe_of_muscles
+from .mjcf import ProbeModel, build_probe, probe_of_muscles
 
 # progress(done, total): how far a long check is (the command line's bar)
 Progress = Callable[[int, int], None]

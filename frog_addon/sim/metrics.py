@@ -28,6 +28,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..model.muscle import DEFAULT_MAX_PULL_PER_U
+
 # How far past its range's end any joint of the shipped physics goes, at most
 # (docs/model.md, "Joint limits"): what the joint-limit study chose the limits
 # by, and what the tests hold the physics and the shipped gaits to.
@@ -204,7 +206,6 @@ def muscle_speed_bound_m_s(spec) -> float:
     example runs' heads: at most 2.34 of the paper frog's 15.3 m/s)."""
     from ..model.presets import path_length_m
     from ..model.validation import STANDARD_GRAVITY_M_S2, creature_weight_n
-    from .mjcf import DEFAULT_MAX_PULL_PER_U
 
     mass = creature_weight_n(spec) / STANDARD_GRAVITY_M_S2
     work = 0.0

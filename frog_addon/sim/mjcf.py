@@ -58,21 +58,20 @@ from ..model.geometry import (
     to_local,
     to_local_each,
 )
-from ..model.muscle import MuscleLaw, actuator_force_range, affine_gain
+from ..model.muscle import (
+    actuator_force_range,
+    affine_gain,
+    law_of,
+)
 from ..model.spec import (
     CONTROL_MODES,
     FrogSpec,
     JointLimits,
-    VirtualMuscle,
     mirror_name,
     side_of_name,
 )
 from ..model.validation import check
 
-# Pull of a stretched muscle, as a multiple of U, when the muscle leaves
-# max_pull_n unset: eccentric force of real muscle tops out near 1.5-2 x
-# isometric.
-DEFAULT_MAX_PULL_PER_U = 2.0
 # A servo reaches its torque cap at this angle error (rad).
 SERVO_FULL_TORQUE_ERROR_RAD = 0.2
 # kp is also capped so that sqrt(kp / I) * SERVO_GAIN_STEP_S stays below this:
@@ -252,25 +251,6 @@ def light_angles(position_in_eye_frame) -> np.ndarray:
     # one atan2 call for both angles: its cost is mostly per call
     opposite = np.stack([y, z], axis=-1)
     return portable_math.atan2(opposite, np.stack([x, np.sqrt(x * x + y * y)], axis=-1))
-
-
-def muscle_law(spec: FrogSpec, muscle_name: str, natural_length_m: float) -> MuscleLaw:
-    return law_of(spec.muscle(muscle_name), natural_length_m)
-
-
-def law_of(muscle: VirtualMuscle, natural_length_m: float) -> MuscleLaw:
-    """`muscle_law` of a muscle at hand (a loop over every muscle must not look
-    each one up by name: that would grow with the square of their number)."""
-    max_pull = muscle.max_pull_n
-    if max_pull is None:
-        max_pull = DEFAULT_MAX_PULL_PER_U * muscle.max_force_n
-    return MuscleLaw(
-        elastic_k_per_m=muscle.elastic_k_per_m,
-        viscous_b_s_per_m=muscle.viscous_b_s_per_m,
-        natural_length_m=natural_length_m,
-        max_force_n=muscle.max_force_n,
-        max_pull_n=max_pull,
-    )
 
 
 def _log_mujoco_warning(text: str) -> None:

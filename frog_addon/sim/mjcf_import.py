@@ -67,6 +67,7 @@ import numpy as np
 
 from ..model import mjcf_names as names
 from ..model.geometry import quat_from_axis_angle, quat_multiply
+from ..model.muscle import DEFAULT_MAX_PULL_PER_U
 from ..model.presets import muscle_coefficients
 from ..model.spec import (
     AttachmentPoint,
@@ -803,7 +804,7 @@ class _Reader:
             return None
         low, high = m.actuator_forcerange[act]
         pull = -float(low) if m.actuator_forcelimited[act] and high == 0.0 and low < 0 else None
-        if pull is not None and _same(pull, mjcf.DEFAULT_MAX_PULL_PER_U * force):
+        if pull is not None and _same(pull, DEFAULT_MAX_PULL_PER_U * force):
             pull = None
         return {"max_force_n": force, "elastic_k_per_m": -g1 / force,
                 "viscous_b_s_per_m": -g2 / force, "max_pull_n": pull,

@@ -16,6 +16,7 @@ from tools.checkout import load_addon
 
 CORE = f"{load_addon().__name__}.frog_addon"
 mjcf = importlib.import_module(f"{CORE}.sim.mjcf")
+muscle_law_module = importlib.import_module(f"{CORE}.model.muscle")
 spec_module = importlib.import_module(f"{CORE}.model.spec")
 paper_frog = importlib.import_module(f"{CORE}.model.presets").paper_frog
 import_mjcf = importlib.import_module(f"{CORE}.sim.mjcf_import").import_mjcf
@@ -79,9 +80,10 @@ def test_the_addons_own_export_comes_back_as_its_model(addon, tmp_path):
         assert close(first[key], second[key]), key
     muscles = {m.name: m for m in again.muscles}
     for muscle in spec.muscles:
-        law = mjcf.muscle_law(spec, muscle.name, 0.1)
-        back = mjcf.muscle_law(again, muscle.name, 0.1)
-        assert close(list(mjcf.affine_gain(law)), list(mjcf.affine_gain(back)), 1e-4)
+        law = muscle_law_module.muscle_law(spec, muscle.name, 0.1)
+        back = muscle_law_module.muscle_law(again, muscle.name, 0.1)
+        gains = [list(muscle_law_module.affine_gain(x)) for x in (law, back)]
+        assert close(*gains, 1e-4)
         assert close([list(p.position_m) for p in muscle.path],
                      [list(p.position_m) for p in muscles[muscle.name].path])
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from frogs import straight_arm
 
-from frog_addon.model.muscle import muscle_force
+from frog_addon.model.muscle import muscle_force, muscle_law
 from frog_addon.model.spec import (
     AttachmentPoint,
     Body,
@@ -22,7 +22,6 @@ from frog_addon.sim.mjcf import (
     build_model,
     initial_data,
     light_angles,
-    muscle_law,
     tendon_jacobian,
 )
 from frog_addon.sim.variants import preset
