@@ -141,7 +141,7 @@ class Comparison:
         self.check_feasible()
         self.folder.mkdir(parents=True, exist_ok=True)
         with files.FolderLock(self.folder, "report"):
-            files.remove_temporaries(self.folder)
+            self._remove_temporaries()
             self._record_invocation(report_only)
             report = self.write_report()
             if self.run_tasks is not None and not report_only:
@@ -185,6 +185,21 @@ class Comparison:
         except RayBackendError as error:
             raise CompareError(str(error)) from None
         return report
+
+    def _remove_temporaries(self) -> None:
+        """Delete what a killed comparison left half-written: temporaries in the
+        report folder and its best/<mode>/, and in each run folder (under the
+        run's lock, which also removes a killed process's lock file there): a
+        finished run is not opened again, so nothing else would."""
+        files.remove_temporaries(self.folder)
+        for mode in self.settings.modes:
+            if (self.folder / "best" / mode).is_dir():
+                files.remove_temporaries(self.folder / "best" / mode)
+            for seed in self.settings.seeds:
+                folder = self.run_folder(mode, seed)
+                if (folder / files.LOCK_NAME).exists() or any(folder.glob(".*.tmp")):
+                    with files.FolderLock(folder, "run"):
+                        files.remove_temporaries(folder)
 
     def check_feasible(self) -> None:
         """CompareError unless every mode's model builds and its runs fit this

@@ -1,6 +1,7 @@
 """Kill a tiny `evolve` at each of its file operations, then finish every run.
 
-Run by test_crash_points.py as `python crash_points.py WORKDIR`; prints one
+Run by test_crash_points.py as `python crash_points.py WORKDIR` (or
+`WORKDIR compare`: the same for a tiny comparison); prints one
 JSON line: the number of file operations; per crash point, what the killed
 process left ("absent": no run at --out, "run": a run folder), whether the
 run, finished afterwards (`evolve --resume`, or `evolve --out` again where no
@@ -130,5 +131,60 @@ def main_script(work: Path) -> None:
                       "reference_files": reference_files, "leftovers": leftovers}))
 
 
+COMPARE = ["compare", "--mode", "skeleton", "--generations", "1",
+           "--hidden", "2", "--subpop-size", "4", "--trials", "1", "--seed-list", "3",
+           "--episode-steps", "5", "--threads", "1"]
+
+
+def compare(folder: Path) -> int:
+    return main([*COMPARE, "--out", str(folder)])
+
+
+def report_state(folder: Path):
+    """What a finished report holds, without wall times: its run's final
+    state, table.csv without the evolution seconds, the files it holds."""
+    import csv
+
+    rows = [{k: v for k, v in row.items() if k != "evolution_s"}
+            for row in csv.DictReader((folder / "table.csv").open())]
+    names = sorted(str(p.relative_to(folder)) for p in folder.rglob("*")
+                   if p.is_file() and "runs" not in p.parts)
+    return final_state(folder / "runs" / "skeleton-seed3"), rows, names
+
+
+def compare_script(work: Path) -> None:
+    """As main_script, for `compare`: killed at each of its file operations,
+    then the same command again, which must end with the report a never
+    killed comparison writes."""
+    import shutil
+
+    # a first comparison fills the caches on disk (matplotlib's fonts), so
+    # that every child after it does the same file operations
+    in_child(lambda: compare(work / "warm-up"), None)
+    shutil.rmtree(work / "warm-up")
+    reference = work / "reference"
+    total = in_child(lambda: compare(reference), None)
+    for kill_at in range(1, total + 1):
+        folder = work / f"killed-at-{kill_at}"
+        assert in_child(lambda f=folder: compare(f), kill_at) == -1, kill_at
+    expected = report_state(reference)
+    results = {}
+    for kill_at in range(1, total + 1):
+        folder = work / f"killed-at-{kill_at}"
+        with open(os.devnull, "w") as quiet:
+            sys.stdout, sys.stderr = quiet, quiet
+            try:
+                status = compare(folder)
+            finally:
+                sys.stdout, sys.stderr = sys.__stdout__, sys.__stderr__
+        same = status == 0 and report_state(folder) == expected
+        results[kill_at] = {"status": status, "same": same}
+    leftovers = sorted(str(p.relative_to(work)) for p in work.rglob(".*"))
+    print(json.dumps({"operations": total, "crash_points": results, "leftovers": leftovers}))
+
+
 if __name__ == "__main__":
-    main_script(Path(sys.argv[1]))
+    if sys.argv[2:] == ["compare"]:
+        compare_script(Path(sys.argv[1]))
+    else:
+        main_script(Path(sys.argv[1]))

@@ -32,6 +32,22 @@ def test_every_crash_point_leaves_no_run_or_one_that_resumes_bit_identically(tmp
     assert report["leftovers"] == []
 
 
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform == "win32", reason="forks a child per crash point")
+def test_a_comparison_killed_at_any_file_operation_is_finished_by_the_same_command(tmp_path):
+    result = subprocess.run(
+        [sys.executable, str(HERE / "crash_points.py"), str(tmp_path), "compare"],
+        cwd=HERE.parents[1], capture_output=True, text=True,
+        env={**os.environ, "PYTHONPATH": str(HERE.parents[1])},
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    points = report["crash_points"]
+    assert report["operations"] > 30 and len(points) == report["operations"]
+    assert {at: point for at, point in points.items() if not point["same"]} == {}
+    assert report["leftovers"] == []
+
+
 ALGORITHM_OPTIONS = {"esp": ["--subpop-size", "4", "--trials", "1"], "cosyne": [], "cmaes": []}
 
 
