@@ -34,7 +34,14 @@ from frog_addon.model.spec import (
     spec_from_json,
     spec_to_json,
 )
-from frog_addon.model.validation import RANGES, ModelError, errors, validate
+from frog_addon.model.validation import (
+    MAX_MUSCLE_BODY_WEIGHTS,
+    RANGES,
+    ModelError,
+    creature_weight_n,
+    errors,
+    validate,
+)
 from frog_addon.sim.mjcf import build_model
 from frog_addon.sim.variants import preset
 
@@ -299,7 +306,7 @@ def creatures(draw):
                  (b[0] + 0.01, b[1], b[2] + 0.02))],
                 elastic_k_per_m=draw(st.floats(0.0, 50.0)),
                 viscous_b_s_per_m=draw(st.floats(0.0, 5.0)),
-                max_force_n=draw(st.floats(0.1, 100.0)),
+                max_force_n=draw(st.floats(0.001, 1.0)),  # scaled to the weight below
                 tendon_stiffness_n_per_m=draw(st.floats(0.0, 100.0)),
             )
         )
@@ -308,10 +315,16 @@ def creatures(draw):
         Eye("eye.L", "left", "b0", (root[0], root[1] + 0.01, root[2])),
         Eye("eye.R", "right", "b0", (root[0], root[1] - 0.01, root[2])),
     ]
-    return FrogSpec(
+    spec = FrogSpec(
         "random", bodies, joints, muscles, LightSource((5.0, 0.0, 0.1)), eyes, "b0",
         control_mode=draw(st.sampled_from(["muscle", "skeleton"])),
     )
+    # valid means plausible for this creature too: U up to the strongest
+    # animal muscle's share of its weight (validation's warning bound)
+    weight = creature_weight_n(spec)
+    for muscle in muscles:
+        muscle.max_force_n *= MAX_MUSCLE_BODY_WEIGHTS * weight
+    return spec
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
