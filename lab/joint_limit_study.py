@@ -8,7 +8,7 @@ physics bounds of lab/guards.py.
   nice -n 10 .venv-core/bin/python -m lab.joint_limit_study --report \\
       docs/results/joint-limits/muscle.json docs/results/joint-limits/skeleton.json
 
-Per candidate and mode, at the shipped numerics (mjcf.PHYSICS, the mode's
+Per candidate and mode, at the shipped numerics (physics_options.PHYSICS, the mode's
 substeps):
 
 - excess: the most any joint goes past its range at any physics step
@@ -53,7 +53,7 @@ from frog_addon.evolve.example_runs import load_example, shipped_examples
 from frog_addon.evolve.run import RunSettings
 from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, JointLimits
-from frog_addon.sim import mjcf
+from frog_addon.sim import mjcf, physics_options
 from frog_addon.sim.evaluation import BatchEvaluator
 from frog_addon.sim.variants import preset
 from lab import guards
@@ -67,10 +67,10 @@ N_HIDDEN = 20
 # (see docs/model.md, "Joint limits").
 TWO_STEPS_S = 2.0 / 600.0
 DEADBEAT = (TWO_STEPS_S, 0.5)
-DEFAULT_SOLIMP = mjcf.MUJOCO_JOINT_LIMITS.solimp
+DEFAULT_SOLIMP = physics_options.MUJOCO_JOINT_LIMITS.solimp
 
 CANDIDATES = {
-    "MuJoCo's default (0.02 s, 1)": mjcf.MUJOCO_JOINT_LIMITS,
+    "MuJoCo's default (0.02 s, 1)": physics_options.MUJOCO_JOINT_LIMITS,
     "2 steps, critically damped": JointLimits((TWO_STEPS_S, 1.0), DEFAULT_SOLIMP),
     "2 steps, deadbeat": JointLimits(DEADBEAT, DEFAULT_SOLIMP),
     "deadbeat, impedance 0.99-0.999": JointLimits(DEADBEAT, (0.99, 0.999, 0.001, 0.5, 2.0)),

@@ -53,8 +53,8 @@ from ..evolve.run import (
 from ..model import files
 from ..model.spec import FrogSpec, spec_to_json
 from ..sim.metrics import JumpRule
-from ..sim.mjcf import describe_joint_limits, joint_limits, substeps
 from ..sim.old_folders import evolved_with_other_physics
+from ..sim.physics_options import describe_joint_limits, joint_limits, substeps
 from .plots import plot_fitness_curves, plot_head_trajectories
 from .report import Report, RunRow, run_row, summary_markdown, table_csv
 from .settings import CompareError, CompareSettings, esp_options_ignored

@@ -191,9 +191,9 @@ class Environment:
     the paper's static coefficient 0.8: it is what limits the grip of a foot
     pushing off, which is what a jump needs (docs/model.md says more).
     The physics step is `control_step_s / substeps`; `substeps` None takes
-    the control mode's own (`mjcf.DEFAULT_SUBSTEPS`, docs/model.md
+    the control mode's own (`physics_options.DEFAULT_SUBSTEPS`, docs/model.md
     "Physics settings"). `joint_limits` None likewise takes the mode's own
-    (`mjcf.DEFAULT_JOINT_LIMITS`, docs/model.md "Joint limits").
+    (`physics_options.DEFAULT_JOINT_LIMITS`, docs/model.md "Joint limits").
     """
 
     gravity_m_s2: float = 9.8

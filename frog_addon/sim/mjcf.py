@@ -71,6 +71,14 @@ from ..model.spec import (
     side_of_name,
 )
 from ..model.validation import check
+from .physics_options import (
+    PHYSICS,
+    PhysicsSettings,
+    joint_limits,
+    limit_attributes,
+    substeps,
+)
+from .physics_options import mjcf_numbers as _fmt
 
 # A servo reaches its torque cap at this angle error (rad).
 SERVO_FULL_TORQUE_ERROR_RAD = 0.2
@@ -103,69 +111,6 @@ NEGATIVE_LIMIT_SUFFIX = names.NEGATIVE_LIMIT_SUFFIX
 CONTACT_SOLREF = (0.005, 1.0)
 FLOOR_NAME = names.FLOOR
 MUJOCO_LOGGER = logging.getLogger("frog_addon.mujoco")
-
-
-@dataclass(frozen=True)
-class PhysicsSettings:
-    """MuJoCo's numerical settings (the MJCF `<option>`): how the physics is
-    integrated, not what it is. The step is the spec's (`Environment`:
-    control step / substeps). Names, values and defaults as in MJCF."""
-
-    integrator: str = "Euler"
-    solver: str = "Newton"
-    iterations: int = 100
-    tolerance: float = 1e-8
-    ls_iterations: int = 50
-    cone: str = "pyramidal"
-    noslip_iterations: int = 0
-    refsafe: bool = True
-    """MuJoCo's floor under a contact's time constant: 2 physics steps (a
-    shorter solref is lengthened to it)."""
-
-    def option_attributes(self) -> dict[str, str]:
-        return {
-            "integrator": self.integrator,
-            "solver": self.solver,
-            "iterations": str(self.iterations),
-            "tolerance": f"{self.tolerance:.17g}",
-            "ls_iterations": str(self.ls_iterations),
-            "cone": self.cone,
-            "noslip_iterations": str(self.noslip_iterations),
-        }
-
-
-# The settings each control mode gets, chosen by lab/physics_study.py
-# (docs/model.md, "Physics settings"): per mode the cheapest inside the
-# bounds of lab/guards.py and the gait bound. Muscles: MuJoCo's defaults (Euler:
-# the muscles' velocity term explicit, joint damping implicit) at 10 substeps,
-# the closest setting to the converged reference on paper-scale evolved
-# controllers; at 7 a jumping gait that the reference keeps fell from 8
-# jumps to 3. Servos: implicitfast (with Euler
-# their explicit damping makes a free-floating frog's limbs jitter), and 10
-# substeps (at fewer, implicitfast's feet sink more than 1 mm deeper than the
-# reference's).
-PHYSICS = {"muscle": PhysicsSettings(), "skeleton": PhysicsSettings(integrator="implicitfast")}
-# Physics substeps per control step where the spec leaves them unset: both
-# modes step at 1/600 s.
-DEFAULT_SUBSTEPS = {"muscle": 10, "skeleton": 10}
-# MuJoCo's own joint limits (its defaults): every model up to the joint-limit
-# study had them. The writer leaves them out of the MJCF, as it always did.
-MUJOCO_JOINT_LIMITS = JointLimits(solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001, 0.5, 2.0))
-# The limits every hinge gets where the spec leaves them unset, chosen by
-# lab/joint_limit_study.py (docs/model.md, "Joint limits"): a time constant
-# of two physics steps of 1/600 s (MuJoCo's floor) with damping ratio 0.5,
-# which makes the limit's spring-damper deadbeat at that step (b = 1/h,
-# k = 1/h^2: a violation is undone in one step); and a margin of 3 degrees,
-# so that the limit starts acting before the range's end and the step's
-# overshoot (entry speed times the step) is taken inside the range. With
-# MuJoCo's defaults evolved gaits ran 14-21 degrees past their ranges.
-LIMIT_TIME_CONSTANT_S = 2.0 / 600.0
-LIMIT_MARGIN_RAD = math.radians(3.0)
-_DEADBEAT_LIMITS = JointLimits(
-    solref=(LIMIT_TIME_CONSTANT_S, 0.5), solimp=MUJOCO_JOINT_LIMITS.solimp,
-    margin_rad=LIMIT_MARGIN_RAD,
-)
-DEFAULT_JOINT_LIMITS = {"muscle": _DEADBEAT_LIMITS, "skeleton": _DEADBEAT_LIMITS}
 
 
 class MJCFBuildError(RuntimeError):
@@ -265,18 +210,6 @@ def route_mujoco_messages() -> None:
     if config.logto_file or config.logto_console:
         config.logto_file = config.logto_console = False
         config.set()
-
-
-def substeps(spec: FrogSpec, mode: str) -> int:
-    """Physics steps per control step: the spec's, or the mode's default."""
-    given = spec.environment.substeps
-    return DEFAULT_SUBSTEPS[mode] if given is None else given
-
-
-def joint_limits(spec: FrogSpec, mode: str) -> JointLimits:
-    """How hard the joints' ranges stop them: the spec's, or the mode's default."""
-    given = spec.environment.joint_limits
-    return DEFAULT_JOINT_LIMITS[mode] if given is None else given
 
 
 def build_model(
@@ -461,43 +394,13 @@ def _compile(xml: str) -> mujoco.MjModel:
         raise MJCFBuildError(f"MuJoCo rejected the generated MJCF: {error}") from error
 
 
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.12g}" for v in np.atleast_1d(values))
-
-
-def describe_joint_limits(limits: JointLimits) -> str:
-    """E.g. "solref 0.02 1, solimp 0.9 0.95 0.001 0.5 2, margin 0 deg"."""
-    return (f"solref {_fmt(limits.solref)}, solimp {_fmt(limits.solimp)}, margin "
-            f"{math.degrees(limits.margin_rad):.3g} deg")
-
-
-def same_joint_limits(first: JointLimits, second: JointLimits) -> bool:
-    """Whether the two write the same MJCF (numbers to the writer's 12 digits)."""
-    return _limit_attributes(first) == _limit_attributes(second)
-
-
-def _limit_attributes(limits: JointLimits) -> dict[str, str]:
-    """A hinge's limit attributes: only those that differ from MuJoCo's
-    defaults, so that a model of MuJoCo's limits is the MJCF it always was
-    (a run folder's model.xml of then compares equal)."""
-    written = {}
-    for key, value, default in (
-        ("solreflimit", limits.solref, MUJOCO_JOINT_LIMITS.solref),
-        ("solimplimit", limits.solimp, MUJOCO_JOINT_LIMITS.solimp),
-        ("margin", limits.margin_rad, MUJOCO_JOINT_LIMITS.margin_rad),
-    ):
-        if _fmt(value) != _fmt(default):
-            written[key] = _fmt(value)
-    return written
-
-
 class _Writer:
     def __init__(self, spec: FrogSpec, physics: PhysicsSettings, substeps: int,
                  limits: JointLimits):
         self.spec = spec
         self.physics = physics
         self.substeps = substeps
-        self.limit_attributes = _limit_attributes(limits)
+        self.limit_attributes = limit_attributes(limits)
         self.bodies = {b.name: b for b in spec.bodies}
         self.children: dict[str, list[str]] = {b.name: [] for b in spec.bodies}
         self.joint_of_child = {j.child: j for j in spec.joints}

@@ -85,7 +85,7 @@ from ..model.spec import (
     side_of_name,
 )
 from ..model.validation import RANGES, errors, validate
-from . import mjcf
+from . import mjcf, physics_options
 
 # The add-on's default control step (Environment): a foreign model's physics
 # step is kept exactly, the control step made the whole number of them
@@ -924,9 +924,9 @@ class _Reader:
         else:
             control = count * timestep
         mode = "muscle" if self._muscle_actuators else "skeleton"
-        substeps = None if count == mjcf.DEFAULT_SUBSTEPS[mode] and control == _CONTROL_STEP_S \
-            else count
-        physics = mjcf.PHYSICS[mode]
+        substeps = None if (count == physics_options.DEFAULT_SUBSTEPS[mode]
+                            and control == _CONTROL_STEP_S) else count
+        physics = physics_options.PHYSICS[mode]
         integrator = mujoco.mjtIntegrator(m.opt.integrator).name[len("mjINT_"):]
         wanted = {"EULER": "Euler", "IMPLICITFAST": "implicitfast", "RK4": "RK4",
                   "IMPLICIT": "implicit"}.get(integrator, integrator)

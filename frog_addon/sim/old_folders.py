@@ -37,6 +37,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..model.spec import FrogSpec, JointLimits
+from . import physics_options
+from .physics_options import MUJOCO_JOINT_LIMITS, same_joint_limits
 
 # The substeps per control step that runs whose run.json records no SHA-256
 # of model.xml (written before it did) were evolved at besides today's, by
@@ -70,8 +72,6 @@ def recorded_joint_limits(recorded: str) -> JointLimits | None:
     first hinge's solreflimit, solimplimit and margin, MuJoCo's defaults
     where it leaves them out (as every model before the joint-limit study
     did); None when it has no readable hinge."""
-    from ..sim.mjcf import MUJOCO_JOINT_LIMITS
-
     try:
         hinge = next((j for j in ET.fromstring(recorded).iter("joint")
                       if j.get("type") == "hinge"), None)
@@ -103,8 +103,6 @@ def with_recorded_physics(model_path: Path, spec: FrogSpec, mode: str,
     physics. `unhashed_model` (a model.xml no checksum vouches for): only the
     defaults of then (RUN_UNHASHED_MODEL_SUBSTEPS, MuJoCo's limits); anything
     else is an edit, which resuming names."""
-    from ..sim import mjcf
-
     env = spec.environment
     if env.substeps is not None and env.joint_limits is not None:
         return spec
@@ -114,14 +112,14 @@ def with_recorded_physics(model_path: Path, spec: FrogSpec, mode: str,
         return spec  # going on with the run checks the file and says what is wrong
     if env.substeps is None:
         substeps = recorded_substeps(recorded, env.control_step_s)
-        if substeps is not None and substeps != mjcf.substeps(spec, mode) and (
+        if substeps is not None and substeps != physics_options.substeps(spec, mode) and (
                 not unhashed_model or substeps in RUN_UNHASHED_MODEL_SUBSTEPS[mode]):
             env = replace(env, substeps=substeps)
     if env.joint_limits is None:
         limits = recorded_joint_limits(recorded)
-        if limits is not None and not mjcf.same_joint_limits(
-                limits, mjcf.joint_limits(spec, mode)) and (
-                not unhashed_model or mjcf.same_joint_limits(limits, mjcf.MUJOCO_JOINT_LIMITS)):
+        if limits is not None and not same_joint_limits(
+                limits, physics_options.joint_limits(spec, mode)) and (
+                not unhashed_model or same_joint_limits(limits, MUJOCO_JOINT_LIMITS)):
             env = replace(env, joint_limits=limits)
     return spec if env == spec.environment else replace(spec, environment=env)
 
@@ -173,7 +171,5 @@ def example_with_limits_of_then(spec: FrogSpec) -> FrogSpec:
     spec says so, and its replay uses them."""
     if spec.environment.joint_limits is not None:
         return spec
-    from ..sim.mjcf import MUJOCO_JOINT_LIMITS
-
     return replace(spec, environment=replace(spec.environment,
                                              joint_limits=MUJOCO_JOINT_LIMITS))

@@ -18,14 +18,14 @@ import pytest
 from frog_addon.model.spec import JointLimits
 from frog_addon.model.validation import validate
 from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range
-from frog_addon.sim.mjcf import (
+from frog_addon.sim.mjcf import build_model
+from frog_addon.sim.old_folders import recorded_joint_limits
+from frog_addon.sim.physics_options import (
     DEFAULT_JOINT_LIMITS,
     MUJOCO_JOINT_LIMITS,
-    build_model,
     joint_limits,
     same_joint_limits,
 )
-from frog_addon.sim.old_folders import recorded_joint_limits
 from frog_addon.sim.variants import preset
 
 MODES = ("muscle", "skeleton")

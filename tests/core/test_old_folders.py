@@ -25,12 +25,8 @@ from frog_addon.evolve.run import (
 )
 from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
-from frog_addon.sim.mjcf import (
-    DEFAULT_JOINT_LIMITS,
-    MUJOCO_JOINT_LIMITS,
-    build_model,
-    mjcf_differences,
-)
+from frog_addon.sim.mjcf import build_model, mjcf_differences
+from frog_addon.sim.physics_options import DEFAULT_JOINT_LIMITS, MUJOCO_JOINT_LIMITS
 from frog_addon.sim.trajectory import load_trajectory, read_trajectory_meta, replay
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "run_format_v1"

@@ -29,8 +29,8 @@ OVERSIZE = {
     "frog_addon/sim/mjcf_import.py": 1080,
     # the run: settings, folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 984,
-    # the MJCF writer, the probe, the control layout and the physics options together
-    "frog_addon/sim/mjcf.py": 920,
+    # the MJCF writer, the probe and the control layout together
+    "frog_addon/sim/mjcf.py": 823,
     # ESP with the optimizers' shared variation operators and state helpers
     "frog_addon/optimize/esp.py": 782,
     # every check of a frog, errors and warnings, and their messages
@@ -153,7 +153,7 @@ NESTED_IMPORTS = {
     "frog_addon/optimize/algorithms.py": 1,
     "frog_addon/sim/analysis.py": 1,
     "frog_addon/sim/metrics.py": 2,
-    "frog_addon/sim/old_folders.py": 4,
+    "frog_addon/sim/old_folders.py": 1,
     "frog_addon/sim/trajectory.py": 6,
     "frog_addon/sim/warp_backend.py": 1,
     "operators/analysis.py": 2,

@@ -523,14 +523,14 @@ def test_a_run_does_not_go_on_with_other_physics_than_it_was_evolved_on(
     """A muscle run started before the per-mode physics (implicitfast, 10
     substeps) resumed after it would have gone on silently under Euler: the
     run's model.xml is compared with what this code builds."""
-    from frog_addon.sim import mjcf
+    from frog_addon.sim import mjcf, physics_options
 
     muscle_run = replace(SMALL, mode="muscle", generations=1)
-    before = {"muscle": mjcf.PhysicsSettings(integrator="implicitfast"),
-              "skeleton": mjcf.PHYSICS["skeleton"]}
+    before = {"muscle": physics_options.PhysicsSettings(integrator="implicitfast"),
+              "skeleton": physics_options.PHYSICS["skeleton"]}
     with monkeypatch.context() as old_code:
         old_code.setattr(mjcf, "PHYSICS", before)
-        old_code.setitem(mjcf.DEFAULT_SUBSTEPS, "muscle", 10)
+        old_code.setitem(physics_options.DEFAULT_SUBSTEPS, "muscle", 10)
         EvolutionRun.create(tmp_path / "run", short_frog(), muscle_run, nthread=1).run()
     assert short_frog().environment.substeps is None  # the mode's default
     files_before = {p.name: p.read_bytes() for p in (tmp_path / "run").iterdir()}
@@ -550,7 +550,7 @@ def test_a_run_does_not_go_on_with_other_physics_than_it_was_evolved_on(
     # the same code goes on as before
     with monkeypatch.context() as old_code:
         old_code.setattr(mjcf, "PHYSICS", before)
-        old_code.setitem(mjcf.DEFAULT_SUBSTEPS, "muscle", 10)
+        old_code.setitem(physics_options.DEFAULT_SUBSTEPS, "muscle", 10)
         EvolutionRun.resume(tmp_path / "run")
 
 

@@ -19,7 +19,7 @@ import pytest
 from frog_addon.evolve.example_runs import load_example, shipped_examples
 from frog_addon.model.spec import spec_to_json
 from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range, episode_metrics
-from frog_addon.sim.mjcf import joint_limits, substeps
+from frog_addon.sim.physics_options import joint_limits, substeps
 from frog_addon.sim.variants import preset
 
 TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "table.csv"

@@ -8,7 +8,7 @@ import numpy as np
 
 from frog_addon.evolve.run import EvolutionRun, RunSettings
 from frog_addon.model import presets
-from frog_addon.sim import mjcf
+from frog_addon.sim import mjcf, physics_options
 from lab import physics_ablation
 
 
@@ -40,7 +40,7 @@ def test_the_shipped_muscle_physics_keeps_the_evolved_jumping_gaits_and_7_euler_
                        if name == "7 substeps, euler")
     table = physics_ablation.replay_metrics("muscle", "paper", GAIT_NETWORKS,
                                             ["default", seven_euler, "reference"],
-                                            joint_limits=mjcf.MUJOCO_JOINT_LIMITS)
+                                            joint_limits=physics_options.MUJOCO_JOINT_LIMITS)
     reference = table["reference"]
     assert [m.jumps for m in reference] == [10, 6, 8]
     assert physics_ablation.gait_kept(table["default"], reference)
