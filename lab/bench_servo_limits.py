@@ -11,7 +11,7 @@ shipped frog's muscles (the 2 cm knee lever):
   of the sum of U B r^2 over all muscles crossing the joint (lab/ablations.py's
   servo-speed variant);
 - envelope: `servo_limit = "muscle-envelope"`, the servo and two one-sided
-  limiter actuators per joint (mjcf._write_servos): per direction the muscles'
+  limiter actuators per joint (mjcf_writer.Writer._write_servos): per direction the muscles'
   torque-angle and torque-speed lines.
 
 For every hinge of the left side, over a grid of angles (the middle 80 % of

@@ -21,7 +21,7 @@ ROOT_JOINT = "root"
 TORSO_VELOCITY_SENSOR = "torso_velocity"
 HEAD_POSITION_SENSOR = "head_position"
 WORLD_BODY = "world"
-# A muscle-envelope servo's two limiters (mjcf._Writer._write_servos) are
+# A muscle-envelope servo's two limiters (mjcf_writer.Writer._write_servos) are
 # actuators named after their joint with these suffixes.
 POSITIVE_LIMIT_SUFFIX = "/positive_limit"
 NEGATIVE_LIMIT_SUFFIX = "/negative_limit"

@@ -85,7 +85,7 @@ from ..model.spec import (
     side_of_name,
 )
 from ..model.validation import RANGES, errors, validate
-from . import mjcf, physics_options
+from . import mjcf, mjcf_writer, physics_options
 
 # The add-on's default control step (Environment): a foreign model's physics
 # step is kept exactly, the control step made the whole number of them
@@ -536,10 +536,10 @@ class _Reader:
     def _joint_notes(self, joint: int, name: str, ref: float, dof: int) -> None:
         m = self.model
         armature = float(m.dof_armature[dof])
-        if not _same(armature, mjcf.JOINT_ARMATURE_KG_M2) and armature != 0.0:
+        if not _same(armature, mjcf_writer.JOINT_ARMATURE_KG_M2) and armature != 0.0:
             self.report.changed.append(
                 f"joint {name!r}: armature {armature:.6g} kg m^2 became the add-on's"
-                f" {mjcf.JOINT_ARMATURE_KG_M2:g}")
+                f" {mjcf_writer.JOINT_ARMATURE_KG_M2:g}")
         if m.dof_frictionloss[dof] > 0:
             self.report.changed.append(
                 f"joint {name!r}: friction loss {m.dof_frictionloss[dof]:.6g} N m not kept")

@@ -29,8 +29,6 @@ OVERSIZE = {
     "frog_addon/sim/mjcf_import.py": 1080,
     # the run: settings, folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 984,
-    # the MJCF writer, the probe and the control layout together
-    "frog_addon/sim/mjcf.py": 823,
     # ESP with the optimizers' shared variation operators and state helpers
     "frog_addon/optimize/esp.py": 782,
     # every check of a frog, errors and warnings, and their messages
