@@ -34,7 +34,7 @@ def cases(points: int) -> dict:
     circle = np.linspace(0, 2 * np.pi, points + 1)
     plane = (np.concatenate([y, np.sin(circle)]), np.concatenate([x, np.cos(circle)]))
     angles = np.concatenate([np.linspace(-10, 10, points + 1), np.linspace(-1e5, 1e5, points // 2)])
-    # tan's arguments in esp.bounded_cauchy: pi * (u - 0.5), u in [0, 1)
+    # tan's arguments in variation.bounded_cauchy: pi * (u - 0.5), u in [0, 1)
     cauchy = np.pi * (np.linspace(0, 1, points + 1)[:-1] - 0.5)
     return {
         "tanh": (portable_math.tanh, np.tanh, (wide,)),

@@ -7,7 +7,7 @@ and keeps a state that can be saved without pickle. Fitness is a cost:
 
   cmaes = Cmaes(CmaesSettings(n_subpopulations=20, genome_length=38), seed=1)
   generation = cmaes.ask()              # .genomes (N, H, L)
-  report = cmaes.tell(costs)            # esp.GenerationReport
+  report = cmaes.tell(costs)            # base.GenerationReport
 
 Settings: the mean starts at 0 (all weights), step size initial_sigma, and
 pycma's default population 4 + floor(3 ln n) for n weights unless
@@ -40,7 +40,7 @@ import cma
 import numpy as np
 
 from ..model.spec import dataclass_from_json
-from .esp import (
+from .base import (
     Generation,
     GenerationReport,
     check_state_arrays,

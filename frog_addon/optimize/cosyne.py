@@ -10,7 +10,7 @@ while the offspring of the best keep theirs intact. Fitness is a cost:
 
   cosyne = Cosyne(CosyneSettings(n_subpopulations=20, genome_length=38), seed=1)
   generation = cosyne.ask()             # .genomes (N, H, L), ESP's neuron layout
-  report = cosyne.tell(costs)           # esp.GenerationReport
+  report = cosyne.tell(costs)           # base.GenerationReport
   cosyne.best_genome, cosyne.best_fitness
 
 One generation, as CoSyNE 1.1's C++ code (Gomez 2007) does it by default:
@@ -27,7 +27,7 @@ One generation, as CoSyNE 1.1's C++ code (Gomez 2007) does it by default:
    appended as new rows; then every weight of the rows below the elite, the
    children included, gets Cauchy noise (alpha 0.3, |delta| <= 10) with
    probability mutation_probability.
-3. Stagnation as ESP 3.0 (esp.PhaseStagnation, 20 generations): burst
+3. Stagnation as ESP 3.0 (base.PhaseStagnation, 20 generations): burst
    mutation instead of breeding, every weight of every row is the best
    network's plus Cauchy noise of scale 0.05, and no row is permuted before
    its first evaluation.
@@ -50,19 +50,18 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..model.spec import dataclass_from_json
-from .esp import (
+from .base import (
     Generation,
     GenerationReport,
     PhaseStagnation,
-    bounded_cauchy,
     check_state_arrays,
     finite_or_none,
     float_or_inf,
     generation_report,
     json_rng_state,
-    one_point_crossover,
     rng_from_state,
 )
+from .variation import bounded_cauchy, one_point_crossover
 
 STATE_FORMAT = "frog_addon.cosyne"
 STATE_VERSION = 1

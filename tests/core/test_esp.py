@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from frog_addon.optimize.esp import Esp, EspSettings, bounded_cauchy, uniform_crossover
+from frog_addon.optimize.esp import Esp, EspSettings
+from frog_addon.optimize.variation import bounded_cauchy, uniform_crossover
 
 
 def settings(**overrides):
@@ -288,7 +289,7 @@ def test_with_children_join_mutation_spares_the_top_half_of_the_survivors():
 
 
 def test_one_point_crossover_swaps_the_tails_after_one_cut():
-    from frog_addon.optimize.esp import one_point_crossover
+    from frog_addon.optimize.variation import one_point_crossover
 
     rng = np.random.default_rng(0)
     a, b = np.arange(6.0), -np.arange(1.0, 7.0)

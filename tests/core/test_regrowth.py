@@ -29,8 +29,9 @@ OVERSIZE = {
     "frog_addon/sim/mjcf_import.py": 1080,
     # the run: settings, folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 984,
-    # ESP with the optimizers' shared variation operators and state helpers
-    "frog_addon/optimize/esp.py": 782,
+    # ESP's settings (Table 2, ESP 3.0's options) and its whole algorithm, the
+    # lesion test included
+    "frog_addon/optimize/esp.py": 624,
     # every check of a frog, errors and warnings, and their messages
     "frog_addon/model/validation.py": 752,
     # the Ray evaluator and the experiment's Ray tasks together
