@@ -6,34 +6,37 @@ changes the scene)."""
 import bpy
 from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 
+from ..frog_addon.model.schema import bounds, default_of, setting_of
+from ..frog_addon.model.spec import Environment
+from ..frog_addon.sim.physics_options import DEFAULT_SUBSTEPS
+from .from_schema import bool_property, float_property, int_property
+
+_STEP_DEFAULT = default_of(Environment, "control_step_s")
+_STEP_LOW, _STEP_HIGH = bounds(Environment, "control_step_s")
+_SUBSTEPS = setting_of(Environment, "substeps")
+_MODE_SUBSTEPS = ", ".join(f"{count} in {mode} mode" for mode, count in DEFAULT_SUBSTEPS.items())
+
 
 class FrogEnvironmentSettings(bpy.types.PropertyGroup):
-    """The paper's environment by default (section 2.1 and 4.2)."""
+    """The core's Environment (the paper's by default: section 2.1 and 4.2),
+    each field derived from its setting (properties/from_schema.py)."""
 
-    gravity: FloatProperty(name="Gravity", default=9.8, soft_min=0.0, precision=2,
-                           description="Downward acceleration of gravity (m/s^2)")
-    friction: FloatProperty(
-        name="Friction", default=0.8, soft_min=1e-4, precision=2,
-        description="Sliding friction coefficient of every contact (MuJoCo has one; 0.8 is the"
-        " paper's static coefficient)",
+    gravity: float_property(Environment, "gravity_m_s2", precision=2)
+    friction: float_property(Environment, "friction", precision=2)
+    # The UI speaks of a rate (Hz), the core of its inverse, the control step.
+    control_rate: FloatProperty(
+        name="Control Rate", default=1.0 / _STEP_DEFAULT, soft_min=1.0 / _STEP_HIGH,
+        soft_max=1.0 / _STEP_LOW, precision=1,
+        description=f"Controller updates per second (Hz); default {1.0 / _STEP_DEFAULT:g}",
     )
-    control_rate: FloatProperty(name="Control Rate", default=60.0, soft_min=1.0, precision=1,
-                                description="Controller updates per second (Hz); the paper: 60")
-    episode_steps: IntProperty(name="Episode Steps", default=200, soft_min=1,
-                               description="Control steps per episode; the paper: 200 (3.33 s)")
+    episode_steps: int_property(Environment, "episode_steps")
+    # 0 stands for the core's None: the control mode's own substeps.
     substeps: IntProperty(
-        name="Physics Substeps", default=0, soft_min=0,
-        description="Physics steps per control step; 0: the control mode's own (10 in both"
-        " modes)",
+        name=_SUBSTEPS.label, default=0, soft_min=0, soft_max=_SUBSTEPS.high,
+        description=f"{_SUBSTEPS.help}; 0 (the default): the control mode's own ({_MODE_SUBSTEPS})",
     )
-    light_distance: FloatProperty(
-        name="Light Distance", default=5.0, soft_min=1e-3, precision=2,
-        description="How far ahead of the head Add Light puts the light (m)",
-    )
-    place_on_ground: BoolProperty(
-        name="Place on Ground", default=True,
-        description="Start each episode with the frog's lowest point on the floor",
-    )
+    light_distance: float_property(Environment, "light_distance_m", precision=2)
+    place_on_ground: bool_property(Environment, "place_on_ground")
 
 
 class FrogProblem(bpy.types.PropertyGroup):

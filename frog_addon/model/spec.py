@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Literal
 
 from .files import NotRegularFileError, make_parent_folder, read_text_file, write_text
+from .schema import setting
 
 SCHEMA_NAME = "frog_addon.spec"
 SCHEMA_VERSION = 1
@@ -196,13 +197,22 @@ class Environment:
     (`physics_options.DEFAULT_JOINT_LIMITS`, docs/model.md "Joint limits").
     """
 
-    gravity_m_s2: float = 9.8
-    friction: float = 0.8
-    control_step_s: float = 1.0 / 60.0
-    episode_steps: int = 200
-    substeps: int | None = None
-    light_distance_m: float = 5.0
-    place_on_ground: bool = True
+    gravity_m_s2: float = setting(
+        9.8, "Gravity", "Downward acceleration of gravity", "m/s^2", low=0.0, high=100.0)
+    friction: float = setting(
+        0.8, "Friction", "Sliding friction coefficient of every contact (MuJoCo has one; the"
+        " paper's static coefficient is 0.8)", low=1e-3, high=10.0)
+    control_step_s: float = setting(
+        1.0 / 60.0, "Control Step", "Time between controller updates", "s", low=1e-4, high=1.0)
+    episode_steps: int = setting(
+        200, "Episode Steps", "Control steps per episode", low=1, high=100_000)
+    substeps: int | None = setting(
+        None, "Physics Substeps", "Physics steps per control step", low=1, high=1000)
+    light_distance_m: float = setting(
+        5.0, "Light Distance", "How far ahead of the head Add Light puts the light", "m",
+        low=1e-3, high=1e3)
+    place_on_ground: bool = setting(
+        True, "Place on Ground", "Start each episode with the frog's lowest point on the floor")
     joint_limits: JointLimits | None = None
 
 

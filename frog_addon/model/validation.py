@@ -26,10 +26,12 @@ from collections import Counter
 from dataclasses import dataclass
 
 from .mjcf_names import name_clashes
+from .schema import settings_of
 from .spec import (
     CONTROL_MODES,
     SERVO_LIMITS,
     SIDES,
+    Environment,
     FrogSpec,
     listed,
     mirror_name,
@@ -64,13 +66,10 @@ RANGES = {
     "tendon_stiffness_n_per_m": (0.0, 1e7),
     "tendon_damping_ns_per_m": (0.0, 1e5),
     "wrap_radius_m": (1e-4, 10.0),
-    "gravity_m_s2": (0.0, 100.0),
-    "friction": (1e-3, 10.0),
-    "control_step_s": (1e-4, 1.0),
     "physics_step_s": (1e-6, 0.1),
-    "episode_steps": (1, 100_000),
-    "substeps": (1, 1000),
-    "light_distance_m": (1e-3, 1e3),
+    # The environment's settings: their fields' ranges (model/schema.py).
+    **{name: (info.low, info.high) for name, info in settings_of(Environment).items()
+       if info.low is not None},
 }
 
 

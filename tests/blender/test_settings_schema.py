@@ -1,0 +1,92 @@
+"""Every Blender property of a core setting agrees with its field
+(frog_addon/model/schema.py): default, slider limits, label; its tooltip
+prints the live default; and its hard limits are Blender's own, so nothing
+clamps silently (a bad value is kept for Validate to name)."""
+
+import importlib
+import math
+
+# (PropertyGroup, property, core dataclass, field): the properties that are
+# their field one to one.
+DIRECT = (
+    ("FrogEnvironmentSettings", "gravity", "Environment", "gravity_m_s2"),
+    ("FrogEnvironmentSettings", "friction", "Environment", "friction"),
+    ("FrogEnvironmentSettings", "episode_steps", "Environment", "episode_steps"),
+    ("FrogEnvironmentSettings", "light_distance", "Environment", "light_distance_m"),
+    ("FrogEnvironmentSettings", "place_on_ground", "Environment", "place_on_ground"),
+)
+
+
+def _core(addon, module):
+    return importlib.import_module(f"{addon.__name__}.frog_addon.{module}")
+
+
+def _rna(addon, group, name):
+    classes = {cls.__name__: cls for cls in addon.properties.classes}
+    return classes[group].bl_rna.properties[name]
+
+
+def _close(a, b):
+    return math.isclose(a, b, rel_tol=1e-6)  # Blender keeps floats in float32
+
+
+def _unclamped(prop):
+    # Blender's own hard limits, the type's whole range: nothing clamps
+    if prop.type == "FLOAT":
+        assert prop.hard_min < -1e30 and prop.hard_max > 1e30, prop.identifier
+    elif prop.type == "INT":
+        assert (prop.hard_min, prop.hard_max) == (-(2**31), 2**31 - 1), prop.identifier
+
+
+def test_every_property_of_a_setting_is_its_field(addon):
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    for group, name, cls_name, field in DIRECT:
+        cls = getattr(spec, cls_name)
+        prop, info = _rna(addon, group, name), schema.setting_of(cls, field)
+        default = schema.default_of(cls, field)
+        where = f"{group}.{name} vs {cls_name}.{field}"
+        assert prop.name == info.label, where
+        assert _close(prop.default, default), where
+        assert info.help in prop.description, where
+        if prop.type != "BOOLEAN":
+            low, high = schema.bounds(cls, field)
+            assert _close(prop.soft_min, low) and _close(prop.soft_max, high), where
+            assert f"default {default:g}" in prop.description, (where, prop.description)
+        _unclamped(prop)
+
+
+def test_control_rate_is_the_inverse_of_the_control_step(addon):
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    prop = _rna(addon, "FrogEnvironmentSettings", "control_rate")
+    low, high = schema.bounds(spec.Environment, "control_step_s")
+    rate = 1 / schema.default_of(spec.Environment, "control_step_s")
+    assert _close(prop.default, rate)
+    assert _close(prop.soft_min, 1 / high) and _close(prop.soft_max, 1 / low)
+    assert f"default {rate:g}" in prop.description, prop.description
+    _unclamped(prop)
+
+
+def test_substeps_tooltip_prints_the_modes_live_number(addon):
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    physics_options = _core(addon, "sim.physics_options")
+    prop = _rna(addon, "FrogEnvironmentSettings", "substeps")
+    # 0 stands for the field's None: the control mode's own
+    assert schema.default_of(spec.Environment, "substeps") is None and prop.default == 0
+    assert prop.soft_max == schema.bounds(spec.Environment, "substeps")[1]
+    for mode, count in physics_options.DEFAULT_SUBSTEPS.items():
+        assert f"{count} in {mode} mode" in prop.description, prop.description
+    _unclamped(prop)
+
+
+def test_a_value_beyond_the_slider_is_kept_and_validation_names_it(addon):
+    import bpy
+
+    environment = bpy.context.scene.frog_jump.environment
+    environment.friction = 50.0  # above the field's range
+    assert environment.friction == 50.0
+    spec, validation = _core(addon, "model.spec"), _core(addon, "model.validation")
+    presets = _core(addon, "model.presets")
+    frog = presets.paper_frog()
+    frog.environment = spec.Environment(friction=environment.friction)
+    messages = [str(problem) for problem in validation.validate(frog)]
+    assert any("friction" in message and "10" in message for message in messages), messages
