@@ -205,6 +205,8 @@ def test_floor_contact_saves_and_a_version_1_file_still_loads(replayed, tmp_path
     np.savez(old / "trajectory.npz", **arrays)
     meta = json.loads(json_path.read_text())
     meta["version"] = 1
+    for newer in ("sha256", "genome_sha256", "arrays_sha256"):  # version 2's checksums
+        del meta[newer]
     (old / "trajectory.json").write_text(json.dumps(meta))
     loaded = load_trajectory(old)
     assert loaded.floor_contact is None
