@@ -6,7 +6,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ..frog_addon.evolve.run import RunSettings
-from ..frog_addon.optimize.esp import MIN_SUBPOP_SIZE
+from .from_schema import int_property
 
 # The core's defaults (the paper's Table 2) and bounds, so that the UI offers
 # only what the engine accepts.
@@ -39,23 +39,12 @@ class FrogEvolutionSettings(bpy.types.PropertyGroup):
         default="local",
         description="Where the networks are simulated",
     )
-    generations: IntProperty(name="Generations", default=DEFAULTS.generations, soft_min=1,
-                             description="Generations to evolve (the paper: 100)")
-    subpop_size: IntProperty(name="Neurons per Subpopulation", default=DEFAULTS.subpop_size,
-                             soft_min=MIN_SUBPOP_SIZE,
-                             description="Neurons in each hidden unit's subpopulation (paper: 10)")
-    trials_per_neuron: IntProperty(
-        name="Trials per Neuron", default=DEFAULTS.trials_per_neuron, soft_min=1,
-        description="Networks each neuron takes part in on average per generation (paper: 10)",
-    )
-    hidden_units: IntProperty(name="Hidden Units", default=DEFAULTS.n_hidden, soft_min=1,
-                              description="Hidden (recurrent) units of the network (paper: 20)")
-    stagnation: IntProperty(
-        name="Burst After", default=DEFAULTS.stagnation_generations, soft_min=1,
-        description="Generations without improvement before a burst mutation (paper: 5)",
-    )
-    seed: IntProperty(name="Seed", default=DEFAULTS.seed, soft_min=0,
-                      description="Random seed: the same seed gives the same run")
+    generations: int_property(RunSettings, "generations")
+    subpop_size: int_property(RunSettings, "subpop_size")
+    trials_per_neuron: int_property(RunSettings, "trials_per_neuron")
+    hidden_units: int_property(RunSettings, "n_hidden")
+    stagnation: int_property(RunSettings, "stagnation_generations")
+    seed: int_property(RunSettings, "seed")
     threads: IntProperty(name="Threads", default=0, soft_min=0,
                          description="Simulation threads; 0 = all cores (never changes results)")
     preview_every: IntProperty(

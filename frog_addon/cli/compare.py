@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import sys
 
+from ..model.schema import option_help, setting_of
 from ..optimize.algorithms import ALGORITHMS
 from .main import UserError, path_argument
 
@@ -38,7 +39,8 @@ def add_subcommands(commands) -> None:
     parser.add_argument("--out", type=path_argument, required=True, help="the report folder")
     parser.add_argument("--seeds", type=int, default=len(defaults.seeds), help="seeds 1..N")
     parser.add_argument("--seed-list", help="comma-separated seeds, instead of --seeds")
-    parser.add_argument("--generations", type=int, default=defaults.generations)
+    parser.add_argument("--generations", type=int, default=defaults.generations,
+                        help=option_help(CompareSettings, "generations"))
     parser.add_argument(
         "--algorithm",
         choices=ALGORITHMS,
@@ -51,14 +53,16 @@ def add_subcommands(commands) -> None:
         choices=MODES,
         help="evolve only this control mode (repeatable; default: both, the paper's comparison)",
     )
-    parser.add_argument("--hidden", type=int, default=defaults.n_hidden, help="hidden neurons")
+    parser.add_argument("--hidden", type=int, default=defaults.n_hidden,
+                        help=option_help(CompareSettings, "n_hidden"))
     # ESP's options: None when left out, so that another algorithm can refuse them
-    parser.add_argument("--subpop-size", type=int, help=f"default {defaults.subpop_size}")
-    parser.add_argument("--trials", type=int, help=f"default {defaults.trials_per_neuron}")
+    parser.add_argument("--subpop-size", type=int, help=option_help(CompareSettings, "subpop_size"))
+    parser.add_argument("--trials", type=int,
+                        help=option_help(CompareSettings, "trials_per_neuron"))
     parser.add_argument("--stagnation", type=int,
-                        help=f"default {defaults.stagnation_generations}")
+                        help=option_help(CompareSettings, "stagnation_generations"))
     parser.add_argument(
-        "--episode-steps", type=int, help="control steps per episode (default: the model's, 200)"
+        "--episode-steps", type=int, help=setting_of(CompareSettings, "episode_steps").help
     )
     from ..sim.variants import PRESETS
 

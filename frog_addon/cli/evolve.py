@@ -33,6 +33,7 @@ from ..evolve.run import (
     read_run_folder,
 )
 from ..model import files
+from ..model.schema import option_help
 from ..model.spec import CONTROL_MODES
 from ..optimize.algorithms import ALGORITHM_NAMES, ALGORITHMS
 from .main import (
@@ -62,21 +63,18 @@ def add_subcommands(commands) -> None:
         "--resume", type=path_argument, metavar="RUN", help="continue the run in RUN"
     )
     defaults = RunSettings()
-    evolve.add_argument("--generations", type=int, help=f"default {defaults.generations}")
-    evolve.add_argument("--seed", type=int, help=f"default {defaults.seed}")
+    evolve.add_argument("--generations", type=int, help=option_help(RunSettings, "generations"))
+    evolve.add_argument("--seed", type=int, help=option_help(RunSettings, "seed"))
     evolve.add_argument(
         "--algorithm",
         choices=ALGORITHMS,
         help=f"evolution algorithm (default {defaults.algorithm}; the ESP options are for esp)",
     )
-    evolve.add_argument("--hidden", type=int, help=f"hidden neurons, default {defaults.n_hidden}")
-    evolve.add_argument("--subpop-size", type=int, help=f"default {defaults.subpop_size}")
-    evolve.add_argument("--trials", type=int, help=f"default {defaults.trials_per_neuron}")
+    evolve.add_argument("--hidden", type=int, help=option_help(RunSettings, "n_hidden"))
+    evolve.add_argument("--subpop-size", type=int, help=option_help(RunSettings, "subpop_size"))
+    evolve.add_argument("--trials", type=int, help=option_help(RunSettings, "trials_per_neuron"))
     evolve.add_argument(
-        "--stagnation",
-        type=int,
-        help="burst mutation after this many generations without improvement, default "
-        f"{defaults.stagnation_generations}",
+        "--stagnation", type=int, help=option_help(RunSettings, "stagnation_generations")
     )
     evolve.add_argument(
         "--lesion-test",

@@ -66,6 +66,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import files
+from ..model.schema import setting
 from ..model.spec import (
     CONTROL_MODES,
     FrogSpec,
@@ -75,7 +76,7 @@ from ..model.spec import (
     save_spec,
 )
 from ..optimize.algorithms import ALGORITHMS, make_optimizer, optimizer_from_state_dict
-from ..optimize.esp import EspSettings
+from ..optimize.esp import MIN_SUBPOP_SIZE, EspSettings
 from ..sim.old_folders import (
     never_checkpointed_message,
     trajectory_v2_is_current,
@@ -200,12 +201,19 @@ class RunSettings:
     below apply to ESP only."""
     symmetric: bool = True
     """One output drives an actuator and its mirror partner; one side's joints are inputs."""
-    n_hidden: int = 20
-    generations: int = 100
-    seed: int = 1
-    subpop_size: int = EspSettings.subpop_size
-    trials_per_neuron: int = EspSettings.trials_per_neuron
-    stagnation_generations: int = EspSettings.stagnation_generations
+    n_hidden: int = setting(20, "Hidden Units", "Hidden (recurrent) units of the network",
+                            low=1)
+    generations: int = setting(100, "Generations", "Generations to evolve", low=1)
+    seed: int = setting(1, "Seed", "Random seed: the same seed gives the same run", low=0)
+    subpop_size: int = setting(
+        EspSettings.subpop_size, "Neurons per Subpopulation",
+        "ESP: neurons in each hidden unit's subpopulation", low=MIN_SUBPOP_SIZE)
+    trials_per_neuron: int = setting(
+        EspSettings.trials_per_neuron, "Trials per Neuron",
+        "ESP: networks each neuron takes part in on average per generation", low=1)
+    stagnation_generations: int = setting(
+        EspSettings.stagnation_generations, "Burst After",
+        "ESP: generations without improvement before a burst mutation", low=1)
     lesion_test: bool = EspSettings.lesion_test
     """ESP 3.0's adding and removing of hidden units (EspSettings.lesion_test; off
     in the paper's settings): n_hidden is then the first network's size."""

@@ -9,7 +9,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, replace
 
 from ..evolve.run import RunSettings
-from ..model.spec import dataclass_from_json
+from ..model.schema import default_of, same_setting, setting
+from ..model.spec import Environment, dataclass_from_json
 
 MODES = ("skeleton", "muscle")
 
@@ -23,15 +24,16 @@ class CompareSettings:
     """What both modes are run with; the defaults are the paper's Table 2."""
 
     seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
-    generations: int = RunSettings.generations
+    generations: int = same_setting(RunSettings, "generations")
     algorithm: str = RunSettings.algorithm
     """Evolution algorithm of every run (optimize.algorithms.ALGORITHMS)."""
-    n_hidden: int = RunSettings.n_hidden
-    subpop_size: int = RunSettings.subpop_size
-    trials_per_neuron: int = RunSettings.trials_per_neuron
-    stagnation_generations: int = RunSettings.stagnation_generations
-    episode_steps: int | None = None
-    """Control steps per episode; None keeps the model's (the paper: 200)."""
+    n_hidden: int = same_setting(RunSettings, "n_hidden")
+    subpop_size: int = same_setting(RunSettings, "subpop_size")
+    trials_per_neuron: int = same_setting(RunSettings, "trials_per_neuron")
+    stagnation_generations: int = same_setting(RunSettings, "stagnation_generations")
+    episode_steps: int | None = setting(
+        None, "Episode Steps", "Control steps per episode (unset: the model's, "
+        f"{default_of(Environment, 'episode_steps')})", low=1)
     modes: tuple[str, ...] = MODES
     preset: str = "paper"
     """The model both modes evolve (a name in sim.variants.PRESETS)."""

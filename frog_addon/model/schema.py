@@ -45,6 +45,13 @@ def setting(default, label: str, help: str, unit: str = "", low=None, high=None)
     return dataclasses.field(default=default, metadata={_KEY: info})
 
 
+def same_setting(cls, name: str):
+    """A field that is `cls`'s setting `name` again (its default and record),
+    for a dataclass that passes the setting on (CompareSettings to RunSettings)."""
+    item = _field(cls, name)
+    return dataclasses.field(default=item.default, metadata=item.metadata)
+
+
 def _field(cls, name: str) -> dataclasses.Field:
     for item in dataclasses.fields(cls):
         if item.name == name:
@@ -82,3 +89,10 @@ def describe(info: Setting, default_text: str) -> str:
     a command line's help: "Sliding friction ... (default 0.8)"."""
     unit = f" ({info.unit})" if info.unit else ""
     return f"{info.help}{unit}; default {default_text}"
+
+
+def option_help(cls, name: str) -> str:
+    """A command line option's help for `cls`'s setting `name`, its default
+    the field's: "Generations to evolve; default 100"."""
+    info, default = setting_of(cls, name), default_of(cls, name)
+    return describe(info, f"{default:g}" if isinstance(default, float) else str(default))

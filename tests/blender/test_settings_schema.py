@@ -14,7 +14,14 @@ DIRECT = (
     ("FrogEnvironmentSettings", "episode_steps", "Environment", "episode_steps"),
     ("FrogEnvironmentSettings", "light_distance", "Environment", "light_distance_m"),
     ("FrogEnvironmentSettings", "place_on_ground", "Environment", "place_on_ground"),
+    ("FrogEvolutionSettings", "generations", "RunSettings", "generations"),
+    ("FrogEvolutionSettings", "subpop_size", "RunSettings", "subpop_size"),
+    ("FrogEvolutionSettings", "trials_per_neuron", "RunSettings", "trials_per_neuron"),
+    ("FrogEvolutionSettings", "hidden_units", "RunSettings", "n_hidden"),
+    ("FrogEvolutionSettings", "stagnation", "RunSettings", "stagnation_generations"),
+    ("FrogEvolutionSettings", "seed", "RunSettings", "seed"),
 )
+HOMES = {"Environment": "model.spec", "RunSettings": "evolve.run"}
 
 
 def _core(addon, module):
@@ -39,9 +46,9 @@ def _unclamped(prop):
 
 
 def test_every_property_of_a_setting_is_its_field(addon):
-    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    schema = _core(addon, "model.schema")
     for group, name, cls_name, field in DIRECT:
-        cls = getattr(spec, cls_name)
+        cls = getattr(_core(addon, HOMES[cls_name]), cls_name)
         prop, info = _rna(addon, group, name), schema.setting_of(cls, field)
         default = schema.default_of(cls, field)
         where = f"{group}.{name} vs {cls_name}.{field}"
@@ -50,6 +57,8 @@ def test_every_property_of_a_setting_is_its_field(addon):
         assert info.help in prop.description, where
         if prop.type != "BOOLEAN":
             low, high = schema.bounds(cls, field)
+            # an unbounded side slides over the type's whole range
+            high = prop.hard_max if high is None else high
             assert _close(prop.soft_min, low) and _close(prop.soft_max, high), where
             assert f"default {default:g}" in prop.description, (where, prop.description)
         _unclamped(prop)
