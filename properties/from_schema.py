@@ -19,8 +19,9 @@ def _limits(info) -> dict:
 
 
 def float_property(cls, name: str, **extra):
-    """A FloatProperty of `cls`'s float setting `name`."""
-    info, default = setting_of(cls, name), default_of(cls, name)
+    """A FloatProperty of `cls`'s float setting `name`; `default` only for a
+    field that has none (a muscle's K, B and U: what a new one starts with)."""
+    info, default = setting_of(cls, name), extra.pop("default", default_of(cls, name))
     return FloatProperty(name=info.label, default=default,
                          description=describe(info, f"{default:g}"), **_limits(info), **extra)
 

@@ -36,6 +36,9 @@ from bpy.props import (
     PointerProperty,
 )
 
+from ..frog_addon.model.spec import Body, HingeJoint, VirtualMuscle
+from .from_schema import float_property
+
 ROLE_ITEMS = (
     ("NONE", "None", "Not part of the frog"),
     ("BODY", "Body", "A rigid body: the ellipsoid fitted to this mesh's dimensions"),
@@ -117,10 +120,7 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
     )
     mass: FloatProperty(name="Mass", default=0.1, soft_min=1e-6, unit="MASS", precision=4,
                         description="The body's mass (kg)")
-    density: FloatProperty(
-        name="Density", default=1000.0, soft_min=1e-3, precision=1,
-        description="Density (kg/m^3) used when no mass is set; water is 1000",
-    )
+    density: float_property(Body, "density_kg_m3", precision=1)
     welded_to: PointerProperty(
         name="Welded To", type=bpy.types.Object, poll=_is_body,
         description="Fix this body rigidly to another body instead of joining it by a hinge",
@@ -138,12 +138,8 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
                              description="Largest joint angle, from the modelled pose")
     initial_angle: FloatProperty(name="Initial Angle", subtype="ANGLE", default=0.0,
                                  description="Joint angle at the start of an episode")
-    stiffness: FloatProperty(
-        name="Stiffness", default=0.0, soft_min=0.0, precision=4,
-        description="Passive stiffness pulling the joint back to the modelled pose (N m/rad)",
-    )
-    damping: FloatProperty(name="Damping", default=0.0, soft_min=0.0, precision=4,
-                           description="Passive damping of the joint's speed (N m s/rad)")
+    stiffness: float_property(HingeJoint, "stiffness_nm_per_rad", precision=4)
+    damping: float_property(HingeJoint, "damping_nms_per_rad", precision=4)
     servo_torque: FloatProperty(
         name="Servo Torque", default=0.0, soft_min=0.0, precision=3,
         description="Torque cap of the skeleton-mode servo (N m); 0 = what the crossing"
@@ -156,24 +152,18 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
                        description="Which side of the frog the element is on")
     action: EnumProperty(name="Action", items=ACTION_ITEMS, default="AGONIST",
                          description="Agonist or antagonist, for colouring")
-    elastic_k: FloatProperty(name="K", default=20.0, soft_min=0.0, precision=3,
-                             description="Elastic coefficient K (1/m) of F = Uz(1 - Kx - B dx/dt)")
-    viscous_b: FloatProperty(name="B", default=1.0, soft_min=0.0, precision=3,
-                             description="Viscous coefficient B (s/m) of F = Uz(1 - Kx - B dx/dt)")
-    max_force: FloatProperty(name="U", default=20.0, soft_min=1e-6, precision=2,
-                             description="Maximum contraction force U (N)")
+    # a new muscle starts with the paper's K, B and U (the core's field has no default)
+    elastic_k: float_property(VirtualMuscle, "elastic_k_per_m", default=20.0, precision=3)
+    viscous_b: float_property(VirtualMuscle, "viscous_b_s_per_m", default=1.0, precision=3)
+    max_force: float_property(VirtualMuscle, "max_force_n", default=20.0, precision=2)
     natural_length: FloatProperty(
         name="L", default=0.0, soft_min=0.0, unit="LENGTH", precision=4,
         description="Natural length L; 0 = the path's length in the initial pose",
     )
     max_pull: FloatProperty(name="Maximum Pull", default=0.0, soft_min=0.0, precision=2,
                             description="Largest pull when stretched (N); 0 = 2 U")
-    tendon_stiffness: FloatProperty(
-        name="Tendon Stiffness", default=0.0, soft_min=0.0, precision=2,
-        description="Passive tendon resisting stretch beyond L (N/m)",
-    )
-    tendon_damping: FloatProperty(name="Tendon Damping", default=0.0, soft_min=0.0, precision=3,
-                                  description="Passive tendon damping (N s/m)")
+    tendon_stiffness: float_property(VirtualMuscle, "tendon_stiffness_n_per_m", precision=2)
+    tendon_damping: float_property(VirtualMuscle, "tendon_damping_ns_per_m", precision=3)
     # --- point and eye
     body: PointerProperty(name="Body", type=bpy.types.Object, poll=_is_body,
                           description="The body this point or eye is fixed in")

@@ -72,7 +72,9 @@ class Body:
     position_m: Vec3
     quaternion: Quat = IDENTITY_QUAT
     mass_kg: float | None = None
-    density_kg_m3: float = 1000.0
+    density_kg_m3: float = setting(
+        1000.0, "Density", "Density used when no mass is set; water is 1000", "kg/m^3",
+        low=1.0, high=1e5)
     welded_to: str | None = None
     mesh: str | None = None
 
@@ -96,8 +98,11 @@ class HingeJoint:
     axis: Vec3
     range_rad: tuple[float, float]
     initial_angle_rad: float = 0.0
-    stiffness_nm_per_rad: float = 0.0
-    damping_nms_per_rad: float = 0.0
+    stiffness_nm_per_rad: float = setting(
+        0.0, "Stiffness", "Passive stiffness pulling the joint back to the modelled pose",
+        "N m/rad", low=0.0, high=1e4)
+    damping_nms_per_rad: float = setting(
+        0.0, "Damping", "Passive damping of the joint's speed", "N m s/rad", low=0.0, high=1e3)
     servo_max_torque_nm: float | None = None
 
 
@@ -137,13 +142,23 @@ class VirtualMuscle:
     name: str
     side: Side
     path: list[AttachmentPoint]
-    elastic_k_per_m: float
-    viscous_b_s_per_m: float
-    max_force_n: float
+    # K, B and U have no default (a muscle states them); the records still
+    # give their label, help and range
+    elastic_k_per_m: float = setting(
+        dataclasses.MISSING, "K", "Elastic coefficient K of F = Uz(1 - Kx - B dx/dt)", "1/m",
+        low=0.0, high=1e4)
+    viscous_b_s_per_m: float = setting(
+        dataclasses.MISSING, "B", "Viscous coefficient B of F = Uz(1 - Kx - B dx/dt)", "s/m",
+        low=0.0, high=1e4)
+    max_force_n: float = setting(
+        dataclasses.MISSING, "U", "Maximum contraction force U", "N", low=1e-6, high=1e5)
     natural_length_m: float | None = None
     max_pull_n: float | None = None
-    tendon_stiffness_n_per_m: float = 0.0
-    tendon_damping_ns_per_m: float = 0.0
+    tendon_stiffness_n_per_m: float = setting(
+        0.0, "Tendon Stiffness", "Passive tendon resisting stretch beyond L", "N/m",
+        low=0.0, high=1e7)
+    tendon_damping_ns_per_m: float = setting(
+        0.0, "Tendon Damping", "Passive tendon damping", "N s/m", low=0.0, high=1e5)
     wraps: list[WrapCylinder] = field(default_factory=list)
 
 

@@ -26,13 +26,16 @@ from collections import Counter
 from dataclasses import dataclass
 
 from .mjcf_names import name_clashes
-from .schema import settings_of
+from .schema import bounds, settings_of
 from .spec import (
     CONTROL_MODES,
     SERVO_LIMITS,
     SIDES,
+    Body,
     Environment,
     FrogSpec,
+    HingeJoint,
+    VirtualMuscle,
     listed,
     mirror_name,
     problem_lines,
@@ -52,24 +55,19 @@ RANGES = {
     "coordinate_m": (-1e3, 1e3),
     "semi_axis_m": (1e-3, 10.0),
     "mass_kg": (1e-5, 1e4),
-    "density_kg_m3": (1.0, 1e5),
     "direction_norm": (1e-6, 1e6),
     "angle_rad": (-2 * math.pi, 2 * math.pi),
-    "joint_stiffness_nm_per_rad": (0.0, 1e4),
-    "joint_damping_nms_per_rad": (0.0, 1e3),
     "servo_max_torque_nm": (1e-6, 1e5),
-    "elastic_k_per_m": (0.0, 1e4),
-    "viscous_b_s_per_m": (0.0, 1e4),
-    "max_force_n": (1e-6, 1e5),
     "natural_length_m": (1e-4, 100.0),
     "max_pull_n": (1e-6, 1e6),
-    "tendon_stiffness_n_per_m": (0.0, 1e7),
-    "tendon_damping_ns_per_m": (0.0, 1e5),
     "wrap_radius_m": (1e-4, 10.0),
     "physics_step_s": (1e-6, 0.1),
-    # The environment's settings: their fields' ranges (model/schema.py).
-    **{name: (info.low, info.high) for name, info in settings_of(Environment).items()
-       if info.low is not None},
+    # The settings' ranges are their fields' (model/schema.py).
+    "density_kg_m3": bounds(Body, "density_kg_m3"),
+    "joint_stiffness_nm_per_rad": bounds(HingeJoint, "stiffness_nm_per_rad"),
+    "joint_damping_nms_per_rad": bounds(HingeJoint, "damping_nms_per_rad"),
+    **{name: (info.low, info.high) for cls in (VirtualMuscle, Environment)
+       for name, info in settings_of(cls).items() if info.low is not None},
 }
 
 

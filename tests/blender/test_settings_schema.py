@@ -14,6 +14,11 @@ DIRECT = (
     ("FrogEnvironmentSettings", "episode_steps", "Environment", "episode_steps"),
     ("FrogEnvironmentSettings", "light_distance", "Environment", "light_distance_m"),
     ("FrogEnvironmentSettings", "place_on_ground", "Environment", "place_on_ground"),
+    ("FrogObjectProperties", "density", "Body", "density_kg_m3"),
+    ("FrogObjectProperties", "stiffness", "HingeJoint", "stiffness_nm_per_rad"),
+    ("FrogObjectProperties", "damping", "HingeJoint", "damping_nms_per_rad"),
+    ("FrogObjectProperties", "tendon_stiffness", "VirtualMuscle", "tendon_stiffness_n_per_m"),
+    ("FrogObjectProperties", "tendon_damping", "VirtualMuscle", "tendon_damping_ns_per_m"),
     ("FrogEvolutionSettings", "generations", "RunSettings", "generations"),
     ("FrogEvolutionSettings", "subpop_size", "RunSettings", "subpop_size"),
     ("FrogEvolutionSettings", "trials_per_neuron", "RunSettings", "trials_per_neuron"),
@@ -21,7 +26,13 @@ DIRECT = (
     ("FrogEvolutionSettings", "stagnation", "RunSettings", "stagnation_generations"),
     ("FrogEvolutionSettings", "seed", "RunSettings", "seed"),
 )
-HOMES = {"Environment": "model.spec", "RunSettings": "evolve.run"}
+HOMES = {"RunSettings": "evolve.run"}  # the others are in model.spec
+# A muscle's K, B and U: the field has no default; a new muscle starts with the paper's.
+NO_CORE_DEFAULT = (
+    ("elastic_k", "elastic_k_per_m", 20.0),
+    ("viscous_b", "viscous_b_s_per_m", 1.0),
+    ("max_force", "max_force_n", 20.0),
+)
 
 
 def _core(addon, module):
@@ -48,7 +59,7 @@ def _unclamped(prop):
 def test_every_property_of_a_setting_is_its_field(addon):
     schema = _core(addon, "model.schema")
     for group, name, cls_name, field in DIRECT:
-        cls = getattr(_core(addon, HOMES[cls_name]), cls_name)
+        cls = getattr(_core(addon, HOMES.get(cls_name, "model.spec")), cls_name)
         prop, info = _rna(addon, group, name), schema.setting_of(cls, field)
         default = schema.default_of(cls, field)
         where = f"{group}.{name} vs {cls_name}.{field}"
@@ -61,6 +72,21 @@ def test_every_property_of_a_setting_is_its_field(addon):
             high = prop.hard_max if high is None else high
             assert _close(prop.soft_min, low) and _close(prop.soft_max, high), where
             assert f"default {default:g}" in prop.description, (where, prop.description)
+        _unclamped(prop)
+
+
+def test_a_muscles_k_b_and_u_are_their_fields_but_for_the_default(addon):
+    import dataclasses
+
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    for name, field, start in NO_CORE_DEFAULT:
+        prop, info = _rna(addon, "FrogObjectProperties", name), schema.setting_of(
+            spec.VirtualMuscle, field)
+        assert schema.default_of(spec.VirtualMuscle, field) is dataclasses.MISSING, field
+        assert prop.name == info.label and info.help in prop.description, name
+        assert _close(prop.default, start) and f"default {start:g}" in prop.description, name
+        low, high = schema.bounds(spec.VirtualMuscle, field)
+        assert _close(prop.soft_min, low) and _close(prop.soft_max, high), name
         _unclamped(prop)
 
 
