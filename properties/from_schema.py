@@ -38,3 +38,13 @@ def bool_property(cls, name: str, **extra):
     info, default = setting_of(cls, name), default_of(cls, name)
     return BoolProperty(name=info.label, default=default,
                         description=describe(info, "on" if default else "off"), **extra)
+
+
+def unset_is_zero_property(cls, name: str, zero_means: str, **extra):
+    """A FloatProperty of `cls`'s optional float setting `name` (default None),
+    0 standing for None: `zero_means` says what the core then takes."""
+    info = setting_of(cls, name)
+    unit = f" ({info.unit})" if info.unit else ""
+    return FloatProperty(name=info.label, default=0.0, soft_min=0.0, soft_max=info.high,
+                         description=f"{info.help}{unit}; 0 (the default): {zero_means}",
+                         **extra)

@@ -37,7 +37,7 @@ from bpy.props import (
 )
 
 from ..frog_addon.model.spec import Body, HingeJoint, VirtualMuscle
-from .from_schema import float_property
+from .from_schema import float_property, unset_is_zero_property
 
 ROLE_ITEMS = (
     ("NONE", "None", "Not part of the frog"),
@@ -118,8 +118,8 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
         name="Set Mass", default=False,
         description="Give the mass directly; otherwise it is volume times density",
     )
-    mass: FloatProperty(name="Mass", default=0.1, soft_min=1e-6, unit="MASS", precision=4,
-                        description="The body's mass (kg)")
+    # used with Set Mass; the core's None is Set Mass off
+    mass: float_property(Body, "mass_kg", default=0.1, unit="MASS", precision=4)
     density: float_property(Body, "density_kg_m3", precision=1)
     welded_to: PointerProperty(
         name="Welded To", type=bpy.types.Object, poll=_is_body,
@@ -140,11 +140,8 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
                                  description="Joint angle at the start of an episode")
     stiffness: float_property(HingeJoint, "stiffness_nm_per_rad", precision=4)
     damping: float_property(HingeJoint, "damping_nms_per_rad", precision=4)
-    servo_torque: FloatProperty(
-        name="Servo Torque", default=0.0, soft_min=0.0, precision=3,
-        description="Torque cap of the skeleton-mode servo (N m); 0 = what the crossing"
-        " muscles can exert",
-    )
+    servo_torque: unset_is_zero_property(
+        HingeJoint, "servo_max_torque_nm", "what the crossing muscles can exert", precision=3)
     # --- muscle
     points: CollectionProperty(type=FrogMusclePoint, name="Points")
     wraps: CollectionProperty(type=FrogMuscleWrap, name="Wrapping Cylinders")
@@ -160,8 +157,7 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
         name="L", default=0.0, soft_min=0.0, unit="LENGTH", precision=4,
         description="Natural length L; 0 = the path's length in the initial pose",
     )
-    max_pull: FloatProperty(name="Maximum Pull", default=0.0, soft_min=0.0, precision=2,
-                            description="Largest pull when stretched (N); 0 = 2 U")
+    max_pull: unset_is_zero_property(VirtualMuscle, "max_pull_n", "2 U", precision=2)
     tendon_stiffness: float_property(VirtualMuscle, "tendon_stiffness_n_per_m", precision=2)
     tendon_damping: float_property(VirtualMuscle, "tendon_damping_ns_per_m", precision=3)
     # --- point and eye

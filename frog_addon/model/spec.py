@@ -71,7 +71,7 @@ class Body:
     semi_axes_m: Vec3
     position_m: Vec3
     quaternion: Quat = IDENTITY_QUAT
-    mass_kg: float | None = None
+    mass_kg: float | None = setting(None, "Mass", "The body's mass", "kg", low=1e-5, high=1e4)
     density_kg_m3: float = setting(
         1000.0, "Density", "Density used when no mass is set; water is 1000", "kg/m^3",
         low=1.0, high=1e5)
@@ -103,7 +103,8 @@ class HingeJoint:
         "N m/rad", low=0.0, high=1e4)
     damping_nms_per_rad: float = setting(
         0.0, "Damping", "Passive damping of the joint's speed", "N m s/rad", low=0.0, high=1e3)
-    servo_max_torque_nm: float | None = None
+    servo_max_torque_nm: float | None = setting(
+        None, "Servo Torque", "Torque cap of the skeleton-mode servo", "N m", low=1e-6, high=1e5)
 
 
 @dataclass
@@ -153,7 +154,8 @@ class VirtualMuscle:
     max_force_n: float = setting(
         dataclasses.MISSING, "U", "Maximum contraction force U", "N", low=1e-6, high=1e5)
     natural_length_m: float | None = None
-    max_pull_n: float | None = None
+    max_pull_n: float | None = setting(
+        None, "Maximum Pull", "Largest pull when stretched", "N", low=1e-6, high=1e6)
     tendon_stiffness_n_per_m: float = setting(
         0.0, "Tendon Stiffness", "Passive tendon resisting stretch beyond L", "N/m",
         low=0.0, high=1e7)

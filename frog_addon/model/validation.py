@@ -54,16 +54,15 @@ MIN_SEGMENT_M = 1e-6
 RANGES = {
     "coordinate_m": (-1e3, 1e3),
     "semi_axis_m": (1e-3, 10.0),
-    "mass_kg": (1e-5, 1e4),
     "direction_norm": (1e-6, 1e6),
     "angle_rad": (-2 * math.pi, 2 * math.pi),
-    "servo_max_torque_nm": (1e-6, 1e5),
     "natural_length_m": (1e-4, 100.0),
-    "max_pull_n": (1e-6, 1e6),
     "wrap_radius_m": (1e-4, 10.0),
     "physics_step_s": (1e-6, 0.1),
     # The settings' ranges are their fields' (model/schema.py).
+    "mass_kg": bounds(Body, "mass_kg"),
     "density_kg_m3": bounds(Body, "density_kg_m3"),
+    "servo_max_torque_nm": bounds(HingeJoint, "servo_max_torque_nm"),
     "joint_stiffness_nm_per_rad": bounds(HingeJoint, "stiffness_nm_per_rad"),
     "joint_damping_nms_per_rad": bounds(HingeJoint, "damping_nms_per_rad"),
     **{name: (info.low, info.high) for cls in (VirtualMuscle, Environment)

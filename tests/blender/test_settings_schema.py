@@ -33,6 +33,11 @@ NO_CORE_DEFAULT = (
     ("viscous_b", "viscous_b_s_per_m", 1.0),
     ("max_force", "max_force_n", 20.0),
 )
+# Optional numbers whose None is 0 in Blender.
+UNSET_IS_ZERO = (
+    ("servo_torque", "HingeJoint", "servo_max_torque_nm"),
+    ("max_pull", "VirtualMuscle", "max_pull_n"),
+)
 
 
 def _core(addon, module):
@@ -88,6 +93,27 @@ def test_a_muscles_k_b_and_u_are_their_fields_but_for_the_default(addon):
         low, high = schema.bounds(spec.VirtualMuscle, field)
         assert _close(prop.soft_min, low) and _close(prop.soft_max, high), name
         _unclamped(prop)
+
+
+def test_an_optional_number_is_zero_when_unset_and_slides_to_its_fields_high(addon):
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    for name, cls_name, field in UNSET_IS_ZERO:
+        cls = getattr(spec, cls_name)
+        prop, info = _rna(addon, "FrogObjectProperties", name), schema.setting_of(cls, field)
+        assert schema.default_of(cls, field) is None and prop.default == 0.0, name
+        assert prop.name == info.label and info.help in prop.description, name
+        assert prop.soft_min == 0.0 and _close(prop.soft_max, info.high), name
+        _unclamped(prop)
+
+
+def test_a_bodys_mass_is_its_field_but_for_the_default(addon):
+    schema, spec = _core(addon, "model.schema"), _core(addon, "model.spec")
+    prop, info = _rna(addon, "FrogObjectProperties", "mass"), schema.setting_of(
+        spec.Body, "mass_kg")
+    assert schema.default_of(spec.Body, "mass_kg") is None  # Set Mass off
+    assert prop.name == info.label and info.help in prop.description
+    assert _close(prop.soft_min, info.low) and _close(prop.soft_max, info.high)
+    _unclamped(prop)
 
 
 def test_control_rate_is_the_inverse_of_the_control_step(addon):
