@@ -33,7 +33,7 @@ from ..evolve.run import (
     read_run_folder,
 )
 from ..model import files
-from ..model.schema import option_help
+from ..model.schema import option_help, settings_of
 from ..model.spec import CONTROL_MODES
 from ..optimize.algorithms import ALGORITHM_NAMES, ALGORITHMS
 from .main import (
@@ -214,12 +214,7 @@ def _warp_backend(device):
 SETTING_OPTIONS = {
     "mode": "--mode",
     "algorithm": "--algorithm",
-    "n_hidden": "--hidden",
-    "generations": "--generations",
-    "seed": "--seed",
-    "subpop_size": "--subpop-size",
-    "trials_per_neuron": "--trials",
-    "stagnation_generations": "--stagnation",
+    **{name: info.option for name, info in settings_of(RunSettings).items() if info.option},
 }
 
 

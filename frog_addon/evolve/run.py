@@ -202,18 +202,23 @@ class RunSettings:
     symmetric: bool = True
     """One output drives an actuator and its mirror partner; one side's joints are inputs."""
     n_hidden: int = setting(20, "Hidden Units", "Hidden (recurrent) units of the network",
-                            low=1)
-    generations: int = setting(100, "Generations", "Generations to evolve", low=1)
-    seed: int = setting(1, "Seed", "Random seed: the same seed gives the same run", low=0)
+                            low=1, option="--hidden")
+    generations: int = setting(100, "Generations", "Generations to evolve", low=1,
+                               option="--generations")
+    seed: int = setting(1, "Seed", "Random seed: the same seed gives the same run", low=0,
+                        option="--seed")
     subpop_size: int = setting(
         EspSettings.subpop_size, "Neurons per Subpopulation",
-        "ESP: neurons in each hidden unit's subpopulation", low=MIN_SUBPOP_SIZE)
+        "ESP: neurons in each hidden unit's subpopulation", low=MIN_SUBPOP_SIZE,
+        option="--subpop-size")
     trials_per_neuron: int = setting(
         EspSettings.trials_per_neuron, "Trials per Neuron",
-        "ESP: networks each neuron takes part in on average per generation", low=1)
+        "ESP: networks each neuron takes part in on average per generation", low=1,
+        option="--trials")
     stagnation_generations: int = setting(
         EspSettings.stagnation_generations, "Burst After",
-        "ESP: generations without improvement before a burst mutation", low=1)
+        "ESP: generations without improvement before a burst mutation", low=1,
+        option="--stagnation")
     lesion_test: bool = EspSettings.lesion_test
     """ESP 3.0's adding and removing of hidden units (EspSettings.lesion_test; off
     in the paper's settings): n_hidden is then the first network's size."""

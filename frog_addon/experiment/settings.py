@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, replace
 
 from ..evolve.run import RunSettings
-from ..model.schema import default_of, same_setting, setting
+from ..model.schema import default_of, same_setting, setting, setting_of
 from ..model.spec import Environment, dataclass_from_json
 
 MODES = ("skeleton", "muscle")
@@ -33,7 +33,7 @@ class CompareSettings:
     stagnation_generations: int = same_setting(RunSettings, "stagnation_generations")
     episode_steps: int | None = setting(
         None, "Episode Steps", "Control steps per episode (unset: the model's, "
-        f"{default_of(Environment, 'episode_steps')})", low=1)
+        f"{default_of(Environment, 'episode_steps')})", low=1, option="--episode-steps")
     modes: tuple[str, ...] = MODES
     preset: str = "paper"
     """The model both modes evolve (a name in sim.variants.PRESETS)."""
@@ -111,17 +111,17 @@ def command_line(folder, settings: CompareSettings, report_only: bool = False) -
         if seeds == tuple(range(1, len(seeds) + 1))
         else ["--seed-list", ",".join(str(seed) for seed in seeds)]
     )
-    parts += ["--generations", str(settings.generations), "--hidden", str(settings.n_hidden)]
+    def given(*names):  # each setting's option (its field's record) and value
+        return [part for name in names for part in
+                (setting_of(CompareSettings, name).option, str(getattr(settings, name)))]
+
+    parts += given("generations", "n_hidden")
     if settings.algorithm == "esp":  # the others refuse ESP's options
-        parts += [
-            "--subpop-size", str(settings.subpop_size),
-            "--trials", str(settings.trials_per_neuron),
-            "--stagnation", str(settings.stagnation_generations),
-        ]  # fmt: skip
+        parts += given("subpop_size", "trials_per_neuron", "stagnation_generations")
     if settings.algorithm != "esp":
         parts += ["--algorithm", settings.algorithm]
     if settings.episode_steps is not None:
-        parts += ["--episode-steps", str(settings.episode_steps)]
+        parts += given("episode_steps")
     if settings.preset != CompareSettings.preset:
         parts += ["--preset", settings.preset]
     if settings.modes != MODES:

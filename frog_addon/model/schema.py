@@ -30,18 +30,20 @@ _KEY = "frog_setting"
 class Setting:
     """What a person is told about a setting: its `label`, one sentence of
     `help`, its `unit` (SI, "" for none) and the plausible range [low, high]
-    that validation accepts (None: unbounded on that side)."""
+    that validation accepts (None: unbounded on that side); `option`, the
+    command line's option that sets it ("" where none does)."""
 
     label: str
     help: str
     unit: str = ""
     low: float | None = None
     high: float | None = None
+    option: str = ""
 
 
-def setting(default, label: str, help: str, unit: str = "", low=None, high=None):
+def setting(default, label: str, help: str, unit: str = "", low=None, high=None, option=""):
     """A dataclass field with `default` and its Setting record in the metadata."""
-    info = Setting(label, help, unit, low, high)
+    info = Setting(label, help, unit, low, high, option)
     return dataclasses.field(default=default, metadata={_KEY: info})
 
 

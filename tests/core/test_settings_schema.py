@@ -55,6 +55,17 @@ def test_every_option_of_a_setting_is_its_field():
             assert f"default {default_of(cls, field)}" in action.help, where
 
 
+def test_each_settings_option_is_the_one_its_record_names():
+    # the record's option is what the reproduce command and the evolve
+    # command's checks of a resumed run spell
+    for command, option, cls, field in OPTIONS:
+        assert setting_of(cls, field).option == option, (command, option)
+    recorded = {(command, info.option) for command, cls in (("evolve", RunSettings),
+                                                            ("compare", CompareSettings))
+                for info in settings_of(cls).values() if info.option}
+    assert recorded == {(command, option) for command, option, _, _ in OPTIONS}
+
+
 def test_compare_passes_the_run_settings_on_unchanged():
     for name, info in settings_of(CompareSettings).items():
         if name in {item.name for item in dataclasses.fields(RunSettings)}:
