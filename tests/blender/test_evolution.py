@@ -240,9 +240,12 @@ def test_bake_replays_again_when_the_trajectory_is_of_an_earlier_best(addon, tmp
     folder = tmp_path / "frog_frog_runs" / "stale"
     run_module = importlib.import_module(f"{load_addon().__name__}.frog_addon.evolve.run")
     stale = TRAJECTORY.load_trajectory(folder)
-    # as `evolve --resume --generations 4 --no-replay` leaves it
-    run = run_module.EvolutionRun.resume(folder, generations=4)
+    # as `evolve --resume --generations 8 --no-replay` leaves it
+    run = run_module.EvolutionRun.resume(folder, generations=8)
     run.run()
+    # the case under test: a better network than the replayed one was found
+    # (on today's physics the first better one comes in generation 6)
+    assert TRAJECTORY.genome_sha256(run.best_genome) != stale.genome_sha256
     assert not run_module.trajectory_is_current(folder)
     assert bpy.ops.frog.bake(run_folder=str(folder)) == {"FINISHED"}
     assert run_module.trajectory_is_current(folder)
