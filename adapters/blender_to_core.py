@@ -17,7 +17,7 @@ import os
 import bpy
 import mathutils
 
-from ..frog_addon.evolve.run import RunSettings
+from ..frog_addon.evolve.run_settings import RunSettings
 from ..frog_addon.model.geometry import canonical_quat
 from ..frog_addon.model.spec import (
     AttachmentPoint,

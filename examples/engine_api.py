@@ -15,7 +15,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository root
 
-from frog_addon.evolve.run import EvolutionRun, RunSettings  # noqa: E402
+from frog_addon.evolve.run import EvolutionRun  # noqa: E402
+from frog_addon.evolve.run_settings import RunSettings  # noqa: E402
 from frog_addon.model import presets  # noqa: E402
 from frog_addon.model.spec import save_spec  # noqa: E402
 from frog_addon.model.validation import validate  # noqa: E402

@@ -32,7 +32,8 @@ import mujoco
 import numpy as np
 from mujoco import batch as mujoco_batch
 
-from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count

@@ -22,7 +22,8 @@ import tempfile
 
 import numpy as np
 
-from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun, RunSettings
+from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator

@@ -50,7 +50,7 @@ import mujoco
 import numpy as np
 
 from frog_addon.evolve.example_runs import load_example, shipped_examples
-from frog_addon.evolve.run import RunSettings
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, JointLimits
 from frog_addon.sim import mjcf, physics_options

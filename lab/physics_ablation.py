@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.evolve.run import RunSettings
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec
 from frog_addon.sim import mjcf

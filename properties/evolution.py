@@ -5,7 +5,7 @@ belongs to this session of Blender)."""
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..frog_addon.evolve.run import RunSettings
+from ..frog_addon.evolve.run_settings import RunSettings
 from .from_schema import int_property
 
 # The core's defaults (the paper's Table 2) and bounds, so that the UI offers

@@ -24,14 +24,8 @@ import sys
 from pathlib import Path
 
 from ..model.files import FileFormatError
-from ..model.spec import (
-    CONTROL_MODES,
-    SpecFormatError,
-    load_spec,
-    problem_lines,
-    save_spec,
-    shortened,
-)
+from ..model.messages import problem_lines, shortened
+from ..model.spec import CONTROL_MODES, SpecFormatError, load_spec, save_spec
 from ..model.validation import ModelError, errors
 
 # Modules that add subcommands: each has add_subcommands(subparsers).

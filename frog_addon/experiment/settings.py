@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
-from ..evolve.run import RunSettings
+from ..evolve.run_settings import RunSettings
 from ..model.schema import default_of, same_setting, setting, setting_of
 from ..model.spec import Environment, dataclass_from_json
 

@@ -25,6 +25,7 @@ import re
 from collections import Counter
 from dataclasses import dataclass
 
+from .messages import listed, problem_lines, shortened
 from .mjcf_names import name_clashes
 from .schema import bounds, settings_of
 from .spec import (
@@ -36,10 +37,7 @@ from .spec import (
     FrogSpec,
     HingeJoint,
     VirtualMuscle,
-    listed,
     mirror_name,
-    problem_lines,
-    shortened,
     side_of_name,
 )
 

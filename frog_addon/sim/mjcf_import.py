@@ -67,6 +67,7 @@ import numpy as np
 
 from ..model import mjcf_names as names
 from ..model.geometry import quat_from_axis_angle, quat_multiply
+from ..model.messages import listed, problem_lines
 from ..model.muscle import DEFAULT_MAX_PULL_PER_U
 from ..model.presets import muscle_coefficients
 from ..model.spec import (
@@ -79,9 +80,7 @@ from ..model.spec import (
     LightSource,
     VirtualMuscle,
     WrapCylinder,
-    listed,
     mirror_name,
-    problem_lines,
     side_of_name,
 )
 from ..model.validation import RANGES, errors, validate

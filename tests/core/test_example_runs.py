@@ -15,7 +15,8 @@ from frog_addon.evolve.example_runs import (
     load_example,
     save_example,
 )
-from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.sim.trajectory import load_trajectory, replay
 
 

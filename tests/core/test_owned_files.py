@@ -15,7 +15,8 @@ from frogs import short_frog
 
 from frog_addon.cli import main as cli
 from frog_addon.evolve.example_runs import EXAMPLE_FILE, shipped_examples
-from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import files
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="links and FIFOs of POSIX")

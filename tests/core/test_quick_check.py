@@ -10,7 +10,8 @@ import pytest
 from frogs import short_frog
 
 from frog_addon.evolve.quick_check import QuickCheckError, quick_check
-from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 
 TINY = RunSettings(generations=1, subpop_size=4, trials_per_neuron=1, n_hidden=4)
 

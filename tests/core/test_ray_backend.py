@@ -35,7 +35,8 @@ from frogs import assert_same_run, comparable, short_frog
 from ray._private import ray_constants
 
 from frog_addon.evolve.ray_backend import RayBackend, chunk_bounds, connect
-from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun, RunSettings
+from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model.spec import save_spec
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator

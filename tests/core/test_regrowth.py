@@ -27,8 +27,8 @@ MAX_LINES = 600
 OVERSIZE = {
     # the MJCF import: every element of MuJoCo's schema the add-on reads or refuses
     "frog_addon/sim/mjcf_import.py": 1080,
-    # the run: settings, folder, checkpoints, thread and history in one module
-    "frog_addon/evolve/run.py": 984,
+    # the run: folder, checkpoints, thread and history in one module
+    "frog_addon/evolve/run.py": 917,
     # ESP's settings (Table 2, ESP 3.0's options) and its whole algorithm, the
     # lesion test included
     "frog_addon/optimize/esp.py": 624,

@@ -8,7 +8,7 @@ import argparse
 import dataclasses
 
 from frog_addon.cli.main import build_parser
-from frog_addon.evolve.run import RunSettings
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.model import validation
 from frog_addon.model.schema import default_of, option_help, setting_of, settings_of

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.evolve.run import EvolutionRun, RunSettings
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf, physics_options
 from lab import physics_ablation
