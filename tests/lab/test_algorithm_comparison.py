@@ -9,16 +9,19 @@ from frog_addon.cli import main as cli
 from lab import algorithm_comparison
 
 TINY = [
-    "--seeds", "2", "--generations", "2", "--subpop-size", "4", "--trials", "2",
+    "--seeds", "2", "--generations", "2",
     "--hidden", "3", "--episode-steps", "20", "--threads", "1",
 ]  # fmt: skip
+# ESP's own options: CMA-ES refuses them (it has its own population, no trials)
+ESP_TINY = ["--subpop-size", "4", "--trials", "2"]
 
 
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
     root = tmp_path_factory.mktemp("algorithms")
     for algorithm in ("esp", "cmaes"):
-        arguments = ["compare", *TINY, "--mode", "muscle", "--algorithm", algorithm]
+        esp_options = ESP_TINY if algorithm == "esp" else []
+        arguments = ["compare", *TINY, *esp_options, "--mode", "muscle", "--algorithm", algorithm]
         assert cli.main([*arguments, "--out", str(root / algorithm)]) == 0
     return root
 
@@ -58,7 +61,7 @@ def test_a_report_of_both_modes_a_repeated_run_or_no_report_is_an_error(
     reports, tmp_path, capsys
 ):
     both = tmp_path / "both"
-    assert cli.main(["compare", "--seeds", "1", *TINY[2:], "--out", str(both)]) == 0
+    assert cli.main(["compare", "--seeds", "1", *TINY[2:], *ESP_TINY, "--out", str(both)]) == 0
     capsys.readouterr()
     for arguments, message in (
         ([str(both)], "compare --mode muscle"),
