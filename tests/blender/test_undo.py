@@ -5,6 +5,7 @@ guard against (Blender 4.4+ undoing past data-blocks created with no undo
 step of their own, docs/blender.md#undo) is a segmentation fault, which must
 fail its test, not end the test run."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,10 +19,17 @@ def run_sequence(name, work):
     if bpy.app.binary_path:  # a Blender program
         command = [bpy.app.binary_path, "-b", "--factory-startup", "--python", str(SCRIPT),
                    "--", name, str(work)]
-    else:  # the bpy module
-        command = [sys.executable, str(SCRIPT), name, str(work)]
+        env = None
+    else:  # the bpy module: the child finds what this process found (a runner's
+        # --site folder among them), with the same site setting
+        command = [sys.executable, *(["-S"] if sys.flags.no_site else []), str(SCRIPT), name,
+                   str(work)]
+        # (but not the bpy module's own script folders, which it adds itself)
+        own = Path(bpy.utils.resource_path("LOCAL")).resolve()
+        found = [p for p in sys.path if p and not Path(p).resolve().is_relative_to(own)]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(found))
     # the limit only ends a hung process; the verdict is the exit status
-    result = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    result = subprocess.run(command, capture_output=True, text=True, timeout=900, env=env)
     output = (result.stdout + result.stderr)[-4000:]
     assert result.returncode == 0, f"{name}: exit status {result.returncode}\n{output}"
     assert "SEQUENCE OK" in result.stdout, output
