@@ -22,7 +22,7 @@ import sys
 
 from ..model.schema import option_help, setting_of
 from ..optimize.algorithms import ALGORITHMS
-from .main import UserError, path_argument
+from .main import UserError, path_argument, progress_bar
 
 
 def add_subcommands(commands) -> None:
@@ -173,11 +173,7 @@ class _ComparisonBar:
         self.bar = None
 
     def open(self, done: int, total: int) -> None:
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            return
-        self.bar = tqdm(total=total, initial=done, unit="gen", desc="compare")
+        self.bar = progress_bar(total=total, initial=done, unit="gen", desc="compare")
 
     def write(self, text: str) -> None:
         if self.bar is None:

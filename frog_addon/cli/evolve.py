@@ -41,6 +41,7 @@ from .main import (
     UserError,
     add_model_arguments,
     path_argument,
+    progress_bar,
     spec_from_arguments,
     user_error_message,
 )
@@ -323,12 +324,7 @@ class _Progress:
 
     def __init__(self, run: EvolutionRun):
         status = run.poll()
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            self.bar = None
-        else:
-            self.bar = tqdm(total=status.generations, initial=status.generation, unit="gen")
+        self.bar = progress_bar(total=status.generations, initial=status.generation, unit="gen")
 
     def update(self, event) -> None:
         text = (
@@ -515,11 +511,9 @@ def _check_replay_folder(out: Path) -> None:
         )
     if folder is not out:
         return
-    try:
-        files.check_output_folder(out, _holds_only_a_trajectory, "the replay",
-                                  "a replayed trajectory's")
-    except files.FileFormatError as error:
-        raise UserError(str(error)) from None
+    # its FileFormatError is the user's: main prints it
+    files.check_output_folder(out, _holds_only_a_trajectory, "the replay",
+                              "a replayed trajectory's")
 
 
 def _save_example(arguments) -> int:

@@ -84,6 +84,16 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
 LONG_CHECK_MUSCLES = 1000
 
 
+def progress_bar(**options):
+    """A tqdm bar made with tqdm's `options`, or None where tqdm (an optional
+    library) is not installed: the one place the command line imports it."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(**options)
+
+
 class _CheckProgress:
     """The moment-arm checks' progress (one step a joint or joint pair) as a
     tqdm bar, or a line a step where tqdm is missing; nothing for a small model."""
@@ -93,11 +103,7 @@ class _CheckProgress:
         if len(spec.muscles) < LONG_CHECK_MUSCLES:
             return
         self.what = f"{what} ({len(spec.muscles)} muscles)"
-        try:
-            from tqdm import tqdm
-        except ImportError:
-            return
-        self.bar = tqdm(desc=self.what, unit="sweep", file=sys.stderr)
+        self.bar = progress_bar(desc=self.what, unit="sweep", file=sys.stderr)
 
     def __call__(self, done: int, total: int) -> None:
         if self.bar is not None:

@@ -123,15 +123,14 @@ LIBRARY_DOORS = {
     "frog_addon/sim/warp_kernels.py": "warp",
     "frog_addon/evolve/ray_backend.py": "ray",  # in a try: the module says when Ray is missing
 }
-# The functions that import each library today. tqdm's three and Ray's two
-# are still to be brought to one helper each: the sets may only shrink.
+# The functions that import each library today. Ray's two are still to be
+# brought to one helper: the sets may only shrink.
 HEAVY_HELPERS = {
     "matplotlib": {"frog_addon/experiment/plots.py:import_pyplot"},
     "mujoco_warp": {"frog_addon/sim/warp_backend.py:import_warp"},
     "ray": {"frog_addon/evolve/ray_backend.py:_one_machine_mode",
             "frog_addon/evolve/ray_backend.py:_starts_a_ray"},
-    "tqdm": {"frog_addon/cli/compare.py:open", "frog_addon/cli/evolve.py:__init__",
-             "frog_addon/cli/main.py:__init__"},
+    "tqdm": {"frog_addon/cli/main.py:progress_bar"},
     "warp": {"frog_addon/sim/warp_backend.py:import_warp"},
 }
 # Other imports inside functions or classes today, per module: lazy imports of
