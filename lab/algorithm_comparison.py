@@ -39,8 +39,8 @@ from frog_addon.experiment.compare import COMPARE_FILE, Comparison, read_compare
 from frog_addon.experiment.plots import import_pyplot, save_figure
 from frog_addon.experiment.settings import CompareError, CompareSettings
 from frog_addon.model import files
+from frog_addon.sim.metrics import GAIT_JUMPS
 
-GAIT_JUMPS = 5
 GAIT_FITNESS_M = 880.0
 MODE = "muscle"
 ALGORITHM_COLOURS = {"esp": "tab:red", "cosyne": "tab:green", "cmaes": "tab:purple"}

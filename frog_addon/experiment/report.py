@@ -14,9 +14,15 @@ import numpy as np
 
 from ..optimize.algorithms import ALGORITHM_NAMES
 from ..optimize.cosyne import CosyneSettings
-from ..sim.metrics import JumpRule, episode_metrics
+from ..sim.metrics import GAIT_JUMPS, JumpRule, episode_metrics
 from .settings import MODES, CompareSettings
-from .statistics import mann_whitney_exact
+from .statistics import (
+    bootstrap_interval,
+    cliffs_delta_batch,
+    fisher_exact,
+    mann_whitney_exact,
+    median_difference_batch,
+)
 
 TABLE_COLUMNS = (
     "mode",
@@ -134,9 +140,11 @@ def mode_means_markdown(rows: list[RunRow], modes) -> str:
 
 
 def mode_test_markdown(rows: list[RunRow]) -> str:
-    """The two modes' final fitness compared: the seed pairs in which muscle
-    control is better, and the exact two-sided Mann-Whitney U test (empty
-    until both modes have a finished run)."""
+    """The two modes compared (empty until both have a finished run): the seed
+    pairs in which muscle control is better, the exact two-sided Mann-Whitney
+    U test of the final fitness, the effect sizes (difference in medians,
+    Cliff's delta) with 95 % bootstrap intervals, and Fisher's exact test of
+    the gait rates."""
     fitness = {
         mode: {row.seed: row.cumulative_distance_m for row in rows if row.mode == mode}
         for mode in MODES
@@ -147,12 +155,33 @@ def mode_test_markdown(rows: list[RunRow]) -> str:
     pairs = sorted(skeleton.keys() & muscle.keys())
     muscle_better = sum(muscle[seed] < skeleton[seed] for seed in pairs)
     test = mann_whitney_exact(list(skeleton.values()), list(muscle.values()))
+    difference = bootstrap_interval(list(muscle.values()), list(skeleton.values()),
+                                    median_difference_batch)
+    delta = bootstrap_interval(list(muscle.values()), list(skeleton.values()),
+                               cliffs_delta_batch)
+    gaits = {mode: sum(row.jumps >= GAIT_JUMPS for row in rows if row.mode == mode)
+             for mode in MODES}
+    gait_p = fisher_exact(gaits["muscle"], len(muscle) - gaits["muscle"],
+                          gaits["skeleton"], len(skeleton) - gaits["skeleton"])
     return (
         f"Muscle control better (lower fitness) in {muscle_better} of {len(pairs)} seed pairs. "
         f"Exact two-sided Mann-Whitney U test on the final fitness ({test.n_first} skeleton "
         f"against {test.n_second} muscle runs, frog_addon/experiment/statistics.py): "
-        f"U = {test.u:g} of {test.n_first * test.n_second}, p = {test.p_two_sided:.3g}."
+        f"U = {test.u:g} of {test.n_first * test.n_second}, p = {test.p_two_sided:.3g}.\n\n"
+        f"Effect sizes, muscle against skeleton (negative: muscle lower, better), with 95 % "
+        f"bootstrap intervals ({difference.resamples:,} resamples of each mode's runs): "
+        f"difference in median fitness {interval_text(difference, '.1f')} m; Cliff's delta "
+        f"{interval_text(delta, '.2f')}.\n\n"
+        f"The gait (at least {GAIT_JUMPS} jumps): muscle {gaits['muscle']} of {len(muscle)}, "
+        f"skeleton {gaits['skeleton']} of {len(skeleton)}; Fisher's exact two-sided "
+        f"p = {gait_p:.3g}."
     )
+
+
+def interval_text(interval, digits: str) -> str:
+    """'-12.3 [-40.1, 8.0]': an estimate and its interval."""
+    return (f"{interval.estimate:{digits}} [{interval.low:{digits}}, "
+            f"{interval.high:{digits}}]")
 
 
 def algorithm_settings_text(settings: CompareSettings) -> str:

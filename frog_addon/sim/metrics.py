@@ -35,6 +35,11 @@ from ..model.muscle import DEFAULT_MAX_PULL_PER_U
 # by, and what the tests hold the physics and the shipped gaits to.
 RANGE_EXCESS_BOUND_RAD = math.radians(2.0)
 
+# The paper's repeated jumping: an episode with at least this many jumps (the
+# paper's muscle frog jumps again and again; a frog that jumps once or twice
+# from its crouch and then stops has not found it).
+GAIT_JUMPS = 5
+
 
 def beyond_range(angles_rad: np.ndarray, ranges_rad: np.ndarray) -> np.ndarray:
     """How far each angle is past its joint's range (0 inside): `angles_rad`

@@ -109,6 +109,15 @@ def test_the_modes_test_is_written_once_both_modes_have_runs():
     text = mode_test_markdown(rows)
     assert "better (lower fitness) in 3 of 3 seed pairs" in text
     assert "U = 9 of 9, p = 0.1." in text  # complete separation of 3 and 3: 2 / C(6, 3)
+    # muscle's median 802 against skeleton's 902; every muscle run lower
+    assert "difference in median fitness -100.0 [" in text
+    assert "Cliff's delta -1.00 [-1.00, -1.00]" in text
+    assert "muscle 0 of 3, skeleton 0 of 3; Fisher's exact two-sided p = 1." in text
+    jumping = [RunRow(r.mode, r.seed, 100, 10_000, r.cumulative_distance_m, 0.0,
+                      9 if r.mode == "muscle" else 1, 0.0, 0.0, 0.0) for r in rows]
+    # all 3 muscle frogs jump, no skeleton frog: 2 tables of C(6, 3) = 20 as extreme
+    assert "muscle 3 of 3, skeleton 0 of 3; Fisher's exact two-sided p = 0.1." in (
+        mode_test_markdown(jumping))
 
 
 def test_rerunning_resumes_and_evolves_nothing_again(report):

@@ -8,7 +8,14 @@ from functools import cache
 import numpy as np
 import pytest
 
-from frog_addon.experiment.statistics import mann_whitney_exact, midranks
+from frog_addon.experiment.statistics import (
+    bootstrap_interval,
+    cliffs_delta_batch,
+    fisher_exact,
+    mann_whitney_exact,
+    median_difference_batch,
+    midranks,
+)
 
 
 @cache
@@ -86,3 +93,71 @@ def test_tied_samples_match_every_split_listed():
         )
         assert test.u == observed
         assert test.p_two_sided == extreme / math.comb(n + m, n)
+
+
+# --- Fisher's exact test and the effect sizes
+
+
+def reference_fisher(a: int, b: int, c: int, d: int) -> float:
+    """Two-sided Fisher p by listing every table with the margins, in floats."""
+    def probability(x):
+        return (math.comb(a + b, x) * math.comb(c + d, a + c - x)) / math.comb(a + b + c + d, a + c)
+    observed = probability(a)
+    tables = range(max(0, a + c - (c + d)), min(a + b, a + c) + 1)
+    return sum(p for p in map(probability, tables) if p <= observed * (1 + 1e-12))
+
+
+def test_fisher_against_the_tea_tasting_and_published_values():
+    assert fisher_exact(3, 1, 1, 3) == pytest.approx(34 / 70)  # Fisher's lady tasting tea
+    # R: fisher.test(matrix(c(1, 11, 9, 3), 2))$p.value = 0.002759456
+    assert fisher_exact(1, 9, 11, 3) == pytest.approx(0.002759456, abs=5e-10)
+    assert fisher_exact(5, 5, 5, 5) == 1.0
+    assert fisher_exact(10, 0, 0, 10) == 2 / math.comb(20, 10)
+
+
+@pytest.mark.parametrize("table", list(itertools.product(range(5), range(4), range(5), range(3))))
+def test_fisher_equals_the_listed_tables(table):
+    if table[0] + table[1] == 0 or table[2] + table[3] == 0:
+        with pytest.raises(ValueError):
+            fisher_exact(*table)
+    else:
+        assert fisher_exact(*table) == pytest.approx(reference_fisher(*table), rel=1e-12)
+
+
+def test_fisher_refuses_what_is_not_a_table_of_counts():
+    with pytest.raises(ValueError, match="counts"):
+        fisher_exact(1, -1, 2, 3)
+    with pytest.raises(ValueError, match="counts"):
+        fisher_exact(1.5, 1, 2, 3)
+
+
+def test_cliffs_delta_counts_the_pairs():
+    def delta(first, second):
+        return cliffs_delta_batch(np.array([first], float), np.array([second], float))[0]
+    assert delta([1, 2, 3], [1, 2, 3]) == 0.0
+    assert delta([10, 11], [1, 2, 3]) == 1.0
+    assert delta([1, 2, 3], [10, 11]) == -1.0
+    # pairs: 4>1 4>2 4=4; 0<1 0<2 0<4 -> (2 - 3) / 6
+    assert delta([4, 0], [1, 2, 4]) == pytest.approx(-1 / 6)
+
+
+def test_the_bootstrap_interval_resamples_each_sample_on_its_own():
+    first, second = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0], [2.0, 6.0, 5.0, 3.0]
+    interval = bootstrap_interval(first, second, median_difference_batch, resamples=500, seed=7)
+    assert interval.estimate == np.median(first) - np.median(second)
+    # the same draws, one resample at a time
+    generator = np.random.default_rng(7)
+    picks_first = generator.integers(0, 6, size=(500, 6))
+    picks_second = generator.integers(0, 4, size=(500, 4))
+    values = [np.median(np.array(first)[i]) - np.median(np.array(second)[j])
+              for i, j in zip(picks_first, picks_second, strict=True)]
+    assert (interval.low, interval.high) == tuple(np.quantile(values, [0.025, 0.975]))
+    assert interval == bootstrap_interval(first, second, median_difference_batch,
+                                          resamples=500, seed=7)
+
+
+def test_separated_samples_give_an_interval_clear_of_zero():
+    interval = bootstrap_interval(np.arange(10.0), np.arange(10.0) + 100, cliffs_delta_batch)
+    assert interval.estimate == -1.0 and interval.high == -1.0
+    overlapping = bootstrap_interval(np.arange(10.0), np.arange(10.0) + 0.5, cliffs_delta_batch)
+    assert overlapping.low < 0 < overlapping.high
