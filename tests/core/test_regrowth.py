@@ -36,8 +36,6 @@ OVERSIZE = {
     "frog_addon/model/validation.py": 752,
     # the Ray evaluator and the experiment's Ray tasks together
     "frog_addon/evolve/ray_backend.py": 730,
-    # every authoring operator of the Model panel
-    "operators/authoring.py": 725,
     # moment arms, joint strength and the physics checks
     "frog_addon/sim/analysis.py": 637,
 }
@@ -155,11 +153,12 @@ NESTED_IMPORTS = {
     "frog_addon/sim/trajectory.py": 6,
     "frog_addon/sim/warp_backend.py": 1,
     "operators/analysis.py": 2,
-    "operators/authoring.py": 3,
     "operators/bake.py": 5,
     "operators/engine.py": 4,
     "operators/evolution.py": 2,
     "operators/mjcf_import.py": 1,
+    "operators/model_files.py": 1,
+    "operators/muscles.py": 2,
     "operators/problems.py": 2,
     "operators/session.py": 1,
     "panels/analysis.py": 9,
