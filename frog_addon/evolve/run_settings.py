@@ -6,8 +6,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..model.json_records import dataclass_from_json
 from ..model.schema import setting
-from ..model.spec import CONTROL_MODES, dataclass_from_json
+from ..model.spec import CONTROL_MODES
 from ..optimize.algorithms import ALGORITHMS, make_optimizer
 from ..optimize.esp import MIN_SUBPOP_SIZE, EspSettings
 

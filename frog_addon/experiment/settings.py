@@ -9,8 +9,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, replace
 
 from ..evolve.run_settings import RunSettings
+from ..model.json_records import dataclass_from_json
 from ..model.schema import default_of, same_setting, setting, setting_of
-from ..model.spec import Environment, dataclass_from_json
+from ..model.spec import Environment
 
 MODES = ("skeleton", "muscle")
 

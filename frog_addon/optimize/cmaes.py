@@ -39,7 +39,7 @@ from dataclasses import asdict, dataclass
 import cma
 import numpy as np
 
-from ..model.spec import dataclass_from_json
+from ..model.json_records import dataclass_from_json
 from .base import (
     Generation,
     GenerationReport,

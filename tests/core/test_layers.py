@@ -105,15 +105,17 @@ def test_every_layer_has_modules_and_every_module_a_layer():
     assert folders == set(LAYERS)
 
 
-# What the optimizers may take from the layer below: numbers with the same bits
-# on every CPU and the JSON reader of settings dataclasses; nothing of the frog.
-OPTIMIZER_MAY_IMPORT = {"model.portable_math": None, "model.spec": {"dataclass_from_json"}}
+# What the optimizers may take from the layer below, none of it the frog's:
+# numbers with the same bits on every CPU, the strict JSON of settings
+# dataclasses and the wording of its problems. These helpers are held to the
+# same rule, so that nothing of the frog comes in behind them.
+OPTIMIZER_HELPERS = ("model.portable_math", "model.json_records", "model.messages")
 
 
 def frog_imports(relative_path: str, source: str) -> list[str]:
-    """Where an optimizer module (below frog_addon/optimize/) imports something of
-    the frog: any other layer of the core, or from model/ more than
-    OPTIMIZER_MAY_IMPORT allows."""
+    """Where an optimizer module (below frog_addon/optimize/) or one of
+    OPTIMIZER_HELPERS imports something of the frog: any module of the core
+    outside optimize/ and OPTIMIZER_HELPERS."""
     package = tuple(Path(relative_path).with_suffix("").parts)[:-1]
     problems = []
     tree = ast.parse(source, relative_path)
@@ -123,24 +125,25 @@ def frog_imports(relative_path: str, source: str) -> list[str]:
             continue
         base = package[: len(package) - (node.level - 1)]
         base += tuple(node.module.split(".")) if node.module else ()
-        targets = ([(base, {a.name for a in node.names})] if len(base) > 1 else
-                   [((*base, a.name), None) for a in node.names])
-        for target, names in targets:
-            if target[0] == "optimize":
-                continue
-            key = ".".join(target)
-            allowed = OPTIMIZER_MAY_IMPORT.get(key, set())
-            if key not in OPTIMIZER_MAY_IMPORT or (allowed is not None and not names <= allowed):
+        # `from ..model import x` names modules; `from ..model.x import y` names in x.
+        targets = [base] if len(base) > 1 else [(*base, a.name) for a in node.names]
+        for target in targets:
+            if target[0] != "optimize" and ".".join(target) not in OPTIMIZER_HELPERS:
                 shown = "." * node.level + (node.module or "")
-                problems.append(f"{relative_path}:{node.lineno}: imports "
-                                f"{sorted(names) if names else target[-1]} from {shown}, "
+                names = sorted(a.name for a in node.names) if len(base) > 1 else target[-1]
+                problems.append(f"{relative_path}:{node.lineno}: imports {names} from {shown}, "
                                 f"which is the frog's")
     return problems
 
 
+def optimizer_modules() -> list[Path]:
+    helpers = [CORE / (name.replace(".", "/") + ".py") for name in OPTIMIZER_HELPERS]
+    return sorted((CORE / "optimize").rglob("*.py")) + helpers
+
+
 def test_the_optimizers_import_nothing_of_the_frog():
-    modules = sorted((CORE / "optimize").rglob("*.py"))
-    assert modules
+    modules = optimizer_modules()
+    assert all(path.is_file() for path in modules) and len(modules) > len(OPTIMIZER_HELPERS)
     problems = []
     for path in modules:
         problems += frog_imports(path.relative_to(CORE).as_posix(), path.read_text())
@@ -149,16 +152,22 @@ def test_the_optimizers_import_nothing_of_the_frog():
 
 def test_the_optimizer_check_finds_what_it_looks_for():
     assert frog_imports("optimize/esp.py", "from ..model import portable_math\n"
-                        "from ..model.spec import dataclass_from_json\n"
-                        "from .esp import Esp\n") == []
+                        "from ..model.json_records import dataclass_from_json\n"
+                        "from .esp_settings import EspSettings\n") == []
+    assert frog_imports("model/json_records.py", "from .messages import shortened\n") == []
     assert frog_imports("optimize/esp.py", "def f():\n    from ..sim.controller import X\n"
                         "from ..model.spec import FrogSpec, dataclass_from_json\n"
-                        "from .. import sim\n") == [
+                        "from .. import sim\nfrom ..model import presets, portable_math\n"
+                        "from ..evolve.run import Run\n") == [
         "optimize/esp.py:2: imports ['X'] from ..sim.controller, which is the frog's",
         "optimize/esp.py:3: imports ['FrogSpec', 'dataclass_from_json'] from ..model.spec, "
         "which is the frog's",
         "optimize/esp.py:4: imports sim from .., which is the frog's",
+        "optimize/esp.py:5: imports presets from ..model, which is the frog's",
+        "optimize/esp.py:6: imports ['Run'] from ..evolve.run, which is the frog's",
     ]
+    assert frog_imports("model/json_records.py", "from .spec import FrogSpec\n") == [
+        "model/json_records.py:1: imports ['FrogSpec'] from .spec, which is the frog's"]
 
 
 # (module below frog_addon/, its source, what the check must say about it)
