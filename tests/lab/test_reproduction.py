@@ -1,0 +1,76 @@
+"""lab/reproduction.py: reports of both modes, one per algorithm, become one
+table and the statistics' tables; other reports are refused with an error."""
+
+import csv
+
+import pytest
+
+from frog_addon.cli import main as cli
+from frog_addon.experiment.report import RunRow
+from lab import reproduction
+
+TINY = ["--seeds", "2", "--generations", "2", "--hidden", "3", "--episode-steps", "20",
+        "--threads", "1"]  # fmt: skip
+ESP_TINY = ["--subpop-size", "4", "--trials", "2"]
+
+
+@pytest.fixture(scope="module")
+def reports(tmp_path_factory):
+    root = tmp_path_factory.mktemp("reproduction")
+    assert cli.main(["compare", *TINY, *ESP_TINY, "--out", str(root / "esp")]) == 0
+    assert cli.main(["compare", *TINY, "--algorithm", "cosyne", "--out",
+                     str(root / "cosyne")]) == 0
+    return root
+
+
+def test_two_reports_make_one_row_per_run_and_every_table(reports, capsys):
+    out = reports / "out"
+    assert reproduction.main([str(reports / "esp"), str(reports / "cosyne"),
+                              "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "table.csv").open()))
+    assert [(row["algorithm"], row["mode"], row["seed"]) for row in rows] == [
+        (algorithm, mode, seed) for algorithm in ("esp", "cosyne") for seed in ("1", "2")
+        for mode in ("skeleton", "muscle")
+    ]
+    for row in rows:
+        assert row["gait"] == ("yes" if int(row["jumps"]) >= reproduction.GAIT_JUMPS else "no")
+        assert row["episodes_to_gait_level"] == ""  # not the shipped frog's 200-step episode
+    printed = capsys.readouterr().out
+    for line in ("| esp | muscle | 2 |", "| cosyne | skeleton | 2 |", "| esp | 2 + 2 |",
+                 "| cosyne | 2 + 2 |", "| muscle | esp ", "| skeleton | esp "):
+        assert line in printed
+
+
+def run(fitness, jumps, history_best):
+    row = RunRow("muscle", 1, 3, 300, fitness, 0.0, jumps, 0.0, 0.0, 0.0)
+    history = [{"evaluations": 100 * (i + 1), "best_fitness_so_far": best}
+               for i, best in enumerate(history_best)]
+    return row, history
+
+
+def test_the_episodes_to_the_gait_are_read_only_where_the_level_separates_the_gait():
+    gait, stuck = run(780.0, 11, [950.0, 870.0, 780.0]), run(910.0, 1, [950.0, 930.0, 910.0])
+    assert reproduction.level_separates([gait, stuck], 880.0)
+    assert reproduction.mode_line("esp", "muscle", [gait, stuck], 880.0).endswith(
+        "| 1 of 2 | 200 (1 runs) |")
+    low_without_gait = run(800.0, 1, [950.0, 800.0, 800.0])
+    assert not reproduction.level_separates([gait, low_without_gait], 880.0)
+    assert "not readable" in reproduction.mode_line("esp", "muscle",
+                                                    [gait, low_without_gait], 880.0)
+
+
+def test_a_report_of_one_mode_a_second_report_of_an_algorithm_or_none_is_an_error(
+    reports, tmp_path, capsys
+):
+    muscle = tmp_path / "muscle"
+    assert cli.main(["compare", *TINY, *ESP_TINY, "--mode", "muscle", "--out", str(muscle)]) == 0
+    capsys.readouterr()
+    for arguments, message in (
+        ([str(muscle)], "give reports of both modes"),
+        ([str(reports / "esp"), str(reports / "esp")], "a second esp report"),
+        ([str(tmp_path / "nothing")], "compare.json: missing"),
+    ):
+        out = tmp_path / "out"
+        assert reproduction.main([*arguments, "--out", str(out)]) == 2
+        assert message in capsys.readouterr().err
+        assert not out.exists()
