@@ -18,8 +18,8 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from frog_addon.model.plausibility import STANDARD_GRAVITY_M_S2, creature_weight_n
 from frog_addon.model.presets import paper_frog
-from frog_addon.model.validation import STANDARD_GRAVITY_M_S2, creature_weight_n
 from frog_addon.sim.mjcf import build_model, initial_data
 
 MASS_FRACTIONS = (1e-2, 1e-3, 1e-4, 3e-5)  # 3e-5: 16 mg, near validation's 10 mg

@@ -13,7 +13,7 @@ derived from it, so none of them can drift from the core:
     default_of(Environment, "friction")          # 0.8
     bounds(Environment, "friction")              # (0.001, 10.0)
 
-The range is what validation accepts (`validation.RANGES`); the Blender
+The range is what validation accepts (`plausibility.RANGES`); the Blender
 fields use it as slider limits only, so a typed bad value is kept and named
 by Validate, never clamped silently.
 """

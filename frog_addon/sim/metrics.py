@@ -209,8 +209,8 @@ def muscle_speed_bound_m_s(spec) -> float:
     plus its fall from the start height of its highest body. One full stroke
     of every muscle together: a real push-off gives far less (the shipped
     example runs' heads: at most 2.34 of the paper frog's 15.3 m/s)."""
+    from ..model.plausibility import STANDARD_GRAVITY_M_S2, creature_weight_n
     from ..model.presets import path_length_m
-    from ..model.validation import STANDARD_GRAVITY_M_S2, creature_weight_n
 
     mass = creature_weight_n(spec) / STANDARD_GRAVITY_M_S2
     work = 0.0

@@ -69,6 +69,7 @@ from ..model import mjcf_names as names
 from ..model.geometry import quat_from_axis_angle, quat_multiply
 from ..model.messages import listed, problem_lines
 from ..model.muscle import DEFAULT_MAX_PULL_PER_U
+from ..model.plausibility import RANGES
 from ..model.presets import muscle_coefficients
 from ..model.spec import (
     AttachmentPoint,
@@ -83,7 +84,7 @@ from ..model.spec import (
     mirror_name,
     side_of_name,
 )
-from ..model.validation import RANGES, errors, validate
+from ..model.validation import errors, validate
 from . import mjcf, mjcf_writer, physics_options
 
 # The add-on's default control step (Environment): a foreign model's physics

@@ -33,9 +33,9 @@ def refusal(call):
 
 def test_a_run_whose_every_simulation_diverged_shows_no_best(addon, tmp_path):
     scene = tiny_frog(tmp_path)
-    validation = load_addon().frog_addon.model.validation
+    plausibility = load_addon().frog_addon.model.plausibility
     spec, _ = load_addon().adapters.blender_to_core.read_spec(scene)
-    weight = validation.creature_weight_n(spec)
+    weight = plausibility.creature_weight_n(spec)
     # 50 body weights each: no validation error, yet every probe episode diverged
     for obj in scene.objects:
         if obj.frog.role == "MUSCLE":

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from frog_addon.cli.main import main
+from frog_addon.model.plausibility import MAX_MUSCLE_BODY_WEIGHTS, RANGES, creature_weight_n
 from frog_addon.model.presets import paper_frog
 from frog_addon.model.spec import (
     AttachmentPoint,
@@ -34,14 +35,7 @@ from frog_addon.model.spec import (
     spec_from_json,
     spec_to_json,
 )
-from frog_addon.model.validation import (
-    MAX_MUSCLE_BODY_WEIGHTS,
-    RANGES,
-    ModelError,
-    creature_weight_n,
-    errors,
-    validate,
-)
+from frog_addon.model.validation import ModelError, errors, validate
 from frog_addon.sim.mjcf import build_model
 from frog_addon.sim.variants import preset
 

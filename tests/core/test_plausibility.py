@@ -9,16 +9,15 @@ import numpy as np
 import pytest
 
 from frog_addon.evolve.example_runs import load_example, shipped_examples
-from frog_addon.model.presets import paper_frog
-from frog_addon.model.spec import Body
-from frog_addon.model.validation import (
+from frog_addon.model.placement import surface_gap_m
+from frog_addon.model.plausibility import (
     MAX_MUSCLE_BODY_WEIGHTS,
     UNSTABLE_MUSCLE_BODY_WEIGHTS,
     creature_weight_n,
-    errors,
-    surface_gap_m,
-    validate,
 )
+from frog_addon.model.presets import paper_frog
+from frog_addon.model.spec import Body
+from frog_addon.model.validation import errors, validate
 from frog_addon.sim.metrics import (
     head_top_speed_m_s,
     implausible_speed_message,

@@ -32,8 +32,6 @@ OVERSIZE = {
     # ESP's settings (Table 2, ESP 3.0's options) and its whole algorithm, the
     # lesion test included
     "frog_addon/optimize/esp.py": 624,
-    # every check of a frog, errors and warnings, and their messages
-    "frog_addon/model/validation.py": 752,
     # the Ray evaluator and the experiment's Ray tasks together
     "frog_addon/evolve/ray_backend.py": 730,
     # moment arms, joint strength and the physics checks

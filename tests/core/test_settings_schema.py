@@ -10,7 +10,7 @@ import dataclasses
 from frog_addon.cli.main import build_parser
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.experiment.settings import CompareSettings
-from frog_addon.model import validation
+from frog_addon.model import plausibility
 from frog_addon.model.schema import default_of, option_help, setting_of, settings_of
 from frog_addon.model.spec import Environment
 
@@ -81,4 +81,4 @@ def test_episode_steps_help_prints_the_models_live_default():
 def test_validation_ranges_are_the_environment_fields():
     for name, info in settings_of(Environment).items():
         if info.low is not None:
-            assert validation.RANGES[name] == (info.low, info.high), name
+            assert plausibility.RANGES[name] == (info.low, info.high), name
