@@ -7,9 +7,9 @@ muscles there `round(count / 22)` times (renamed copies, the same paths), so
 the muscles grow while the bodies and hinges stay. For each count it times,
 in this process, what the command line does:
 
-- validate: sim.analysis.validate_model (the structural checks, the moment-arm
+- validate: sim.physics_checks.validate_model (the structural checks, the moment-arm
   sweeps of every joint and joint pair), as `python -m frog_addon validate`;
-- export: sim.analysis.check_model and sim.mjcf.build_model (the probe, the
+- export: sim.physics_checks.check_model and sim.mjcf.build_model (the probe, the
   measurements, the final MJCF compiled by MuJoCo), as `... export`;
 - compile: MuJoCo's compiler alone (mujoco.MjModel.from_xml_string) on the
   exported MJCF, once (an export compiles a model of all the muscles three
@@ -32,8 +32,8 @@ import time
 import mujoco
 
 from frog_addon.model.presets import paper_frog
-from frog_addon.sim.analysis import check_model, validate_model
 from frog_addon.sim.mjcf import build_model
+from frog_addon.sim.physics_checks import check_model, validate_model
 
 
 def many_muscles(count: int):

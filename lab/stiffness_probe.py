@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 
 from frog_addon.model.presets import paper_frog
-from frog_addon.sim.analysis import stiffness_ratios
 from frog_addon.sim.mjcf import build_model, initial_data
+from frog_addon.sim.physics_checks import stiffness_ratios
 
 JOINTS = ("knee.L", "tmt.L", "wrist.L")
 FACTORS = (0.5, 1, 2, 3, 4, 6, 8, 16)

@@ -15,7 +15,7 @@ def scene_problems(scene):
     spec, problems = blender_to_core.read_spec(scene)
     try:
         # imported here: the add-on registers even where mujoco cannot be imported
-        from ..frog_addon.sim.analysis import validate_model
+        from ..frog_addon.sim.physics_checks import validate_model
     except ImportError as error:
         unchecked = Problem(
             "model", "", f"the moment arms were not checked: MuJoCo is not importable ({error})",

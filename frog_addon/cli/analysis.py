@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.files import make_parent_folder, write_text
 from ..model.spec import CONTROL_MODES
 from .main import (
     EXIT_USER_ERROR,
@@ -65,8 +66,8 @@ def add_subcommands(commands) -> None:
 
 
 def _moment_arms(arguments) -> int:
-    from ..model.files import make_parent_folder, write_text
-    from ..sim.analysis import analyse, physics_problems
+    from ..sim.analysis import analyse
+    from ..sim.physics_checks import physics_problems
 
     if not (arguments.plot or arguments.csv):
         raise UserError("give --plot FILE.png and/or --csv FILE.csv to write")

@@ -286,7 +286,7 @@ def _open_run(arguments) -> EvolutionRun:
     settings = _check_settings(
         RunSettings, **{"mode": spec.control_mode, "symmetric": spec.symmetric, **given}
     )
-    from ..sim.analysis import check_model
+    from ..sim.physics_checks import check_model
 
     for warning in check_model(spec):  # an error (a moment arm that flips) stops here
         print(f"  - {warning}", file=sys.stderr)

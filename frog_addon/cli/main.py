@@ -118,8 +118,8 @@ class _CheckProgress:
 
 
 def _export(arguments) -> int:
-    from ..sim.analysis import check_model
     from ..sim.mjcf import build_model, write_mjcf
+    from ..sim.physics_checks import check_model
 
     spec = spec_from_arguments(arguments)
     progress = _CheckProgress(spec, "checking")
@@ -153,7 +153,7 @@ def _spec(arguments) -> int:
 
 
 def _validate(arguments) -> int:
-    from ..sim.analysis import validate_model
+    from ..sim.physics_checks import validate_model
 
     spec = load_spec(arguments.file)
     progress = _CheckProgress(spec, "validating")

@@ -7,7 +7,7 @@
 A problem is an error (the model cannot be exported or simulated as meant)
 or a warning (it can, but probably not as the modeller meant: a hinge far
 from its bodies); warnings never block export. The checks that need MuJoCo
-(moment-arm sign flips, joint strength) are `analysis.validate_model`'s.
+(moment-arm sign flips, joint strength) are `physics_checks.validate_model`'s.
 
 Nothing invalid reaches MuJoCo: `mjcf.build_model` calls `check` first, so a
 person's mistake is reported in these words, never as a MuJoCo error. Every

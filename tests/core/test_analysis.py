@@ -1,5 +1,6 @@
-"""Moment arms, joint strength and the physics checks (analysis.py), against
-MuJoCo's own tendon lengths and the muscle law written out here."""
+"""Moment arms, joint strength and the physics checks (analysis.py,
+physics_checks.py), against MuJoCo's own tendon lengths and the muscle law
+written out here."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from frog_addon.cli.main import main
 from frog_addon.model.presets import paper_frog
 from frog_addon.model.spec import WrapCylinder, save_spec
 from frog_addon.model.validation import check, errors, validate
-from frog_addon.sim import analysis
+from frog_addon.sim import analysis, physics_checks
 from frog_addon.sim.mjcf import build_model, initial_data
 from frog_addon.sim.variants import preset
 
@@ -127,8 +128,8 @@ def test_skeleton_mode_reports_the_servo_caps(name):
 def test_the_paper_frog_never_flips_and_has_no_physics_error(paper):
     spec, report = paper
     assert report.flips == ()
-    assert errors(analysis.physics_problems(spec, report)) == []
-    assert errors(analysis.validate_model(spec)) == []
+    assert errors(physics_checks.physics_problems(spec, report)) == []
+    assert errors(physics_checks.validate_model(spec)) == []
 
 
 def test_a_straight_muscle_across_a_hinge_is_an_error_naming_the_angle():
@@ -140,13 +141,13 @@ def test_a_straight_muscle_across_a_hinge_is_an_error_naming_the_angle():
     extremum = angles[np.argmax(lengths[0])]
     assert abs(flip.angle_rad - extremum) < math.radians(0.5)
     assert flip.changes_sign
-    (problem,) = errors(analysis.validate_model(spec))
+    (problem,) = errors(physics_checks.validate_model(spec))
     assert problem.kind == "muscle" and problem.element == "biceps"
     assert "'elbow'" in problem.message and "changes sign" in problem.message
     assert f"{math.degrees(flip.angle_rad):.1f} deg" in problem.message
     assert "via point" in problem.message and "Wrap Cylinder" in problem.message
-    with pytest.raises(analysis.ModelError):
-        analysis.check_model(spec)
+    with pytest.raises(physics_checks.ModelError):
+        physics_checks.check_model(spec)
     # the structural check alone lets it compile (the analysis needs that)
     check(spec)
 
@@ -162,13 +163,13 @@ def test_a_moment_arm_that_nears_zero_without_flipping_is_an_error():
     (flip,) = report.flips
     assert abs(arms).min() < analysis.MIN_MOMENT_ARM_M
     assert not flip.changes_sign
-    assert "mm of zero" in str(errors(analysis.validate_model(spec))[0])
+    assert "mm of zero" in str(errors(physics_checks.validate_model(spec))[0])
 
 
 def test_a_wrapping_cylinder_removes_the_flip():
     spec = straight_arm([WrapCylinder("elbow", 0.012, (0.05, 0, 0.13))])
     assert analysis.analyse(spec).flips == ()
-    assert analysis.validate_model(spec) == []
+    assert physics_checks.validate_model(spec) == []
 
 
 def test_a_two_joint_muscle_is_checked_over_both_joints_together():
@@ -219,11 +220,12 @@ def test_a_joint_much_stronger_one_way_is_a_warning():
         ratio = np.interp(at, knee.angles_rad, knee.flexing_torque_nm) / np.interp(
             at, knee.angles_rad, knee.extending_torque_nm
         )
-        return ratio, [p for p in analysis.physics_problems(spec, report) if p.kind == "joint"]
+        problems = physics_checks.physics_problems(spec, report)
+        return ratio, [p for p in problems if p.kind == "joint"]
 
     weak_ratio, weak = knee_problems(20.0)
     strong_ratio, strong = knee_problems(200.0)
-    assert weak_ratio > analysis.MAX_STRENGTH_RATIO > strong_ratio
+    assert weak_ratio > physics_checks.MAX_STRENGTH_RATIO > strong_ratio
     (warning,) = weak
     assert warning.severity == "warning" and warning.element == "knee.L"
     assert f"{weak_ratio:.1f} times" in warning.message
@@ -273,7 +275,7 @@ def test_the_suggested_wrap_removes_a_flip_and_says_why_it_cannot():
     assert math.isclose(wrap.radius_m, 0.0075, rel_tol=1e-9)
     assert wrap.side_point_m[2] > spec.joint("elbow").anchor_m[2]
     spec.muscles[0].wraps = [wrap]
-    assert analysis.validate_model(spec) == []
+    assert physics_checks.validate_model(spec) == []
     with pytest.raises(ValueError, match="does not cross joint 'knee'"):
         analysis.suggested_wrap(spec, "biceps", "knee")
     through = straight_arm()
@@ -349,5 +351,6 @@ def test_validate_model_builds_the_probe_once(monkeypatch):
 
     monkeypatch.setattr(mjcf, "build_probe", counted)
     monkeypatch.setattr(analysis, "build_probe", counted)
-    assert errors(analysis.validate_model(paper_frog())) == []
+    monkeypatch.setattr(physics_checks, "build_probe", counted)
+    assert errors(physics_checks.validate_model(paper_frog())) == []
     assert len(built) == 1

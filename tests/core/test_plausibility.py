@@ -149,7 +149,7 @@ def test_a_run_where_every_simulation_diverged_says_so_not_best_inf(tmp_path, ca
 
 
 def test_a_joint_too_stiff_for_the_physics_step_is_refused():
-    from frog_addon.sim.analysis import (
+    from frog_addon.sim.physics_checks import (
         STIFFNESS_UNSTABLE,
         STIFFNESS_WARNING,
         stiffness_ratios,

@@ -34,8 +34,6 @@ OVERSIZE = {
     "frog_addon/optimize/esp.py": 624,
     # the Ray evaluator and the experiment's Ray tasks together
     "frog_addon/evolve/ray_backend.py": 730,
-    # moment arms, joint strength and the physics checks
-    "frog_addon/sim/analysis.py": 637,
 }
 
 
@@ -145,7 +143,6 @@ NESTED_IMPORTS = {
     "frog_addon/experiment/settings.py": 2,
     "frog_addon/model/files.py": 3,
     "frog_addon/optimize/algorithms.py": 1,
-    "frog_addon/sim/analysis.py": 1,
     "frog_addon/sim/metrics.py": 2,
     "frog_addon/sim/old_folders.py": 1,
     "frog_addon/sim/trajectory.py": 6,
