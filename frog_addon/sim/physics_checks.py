@@ -18,8 +18,9 @@ import math
 import mujoco
 import numpy as np
 
+from ..model.problems import ModelError, Problem, errors
 from ..model.spec import FrogSpec
-from ..model.validation import ModelError, Problem, errors, validate
+from ..model.validation import validate
 from .analysis import Analysis, JointCurves, Progress, SignFlip, analyse
 from .mjcf import ProbeModel, build_probe
 from .physics_options import substeps
