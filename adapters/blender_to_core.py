@@ -31,7 +31,7 @@ from ..frog_addon.model.spec import (
     WrapCylinder,
 )
 from ..frog_addon.model.validation import Problem
-from ..frog_addon.optimize.esp import MIN_SUBPOP_SIZE
+from ..frog_addon.optimize.esp_settings import MIN_SUBPOP_SIZE
 
 AXIS_VECTORS = {
     "X": mathutils.Vector((1.0, 0.0, 0.0)),

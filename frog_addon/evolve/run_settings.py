@@ -10,7 +10,7 @@ from ..model.json_records import dataclass_from_json
 from ..model.schema import setting
 from ..model.spec import CONTROL_MODES
 from ..optimize.algorithms import ALGORITHMS, make_optimizer
-from ..optimize.esp import MIN_SUBPOP_SIZE, EspSettings
+from ..optimize.esp_settings import MIN_SUBPOP_SIZE, EspSettings
 
 
 @dataclass(frozen=True)

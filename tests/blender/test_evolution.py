@@ -149,7 +149,7 @@ def test_the_gpu_backend_without_mujoco_warp_is_refused_and_creates_nothing(addo
 
 def test_the_evolution_settings_offer_only_what_the_engine_accepts(addon):
     run_module = importlib.import_module(f"{addon.__name__}.frog_addon.evolve.run")
-    esp_module = importlib.import_module(f"{addon.__name__}.frog_addon.optimize.esp")
+    esp_module = importlib.import_module(f"{addon.__name__}.frog_addon.optimize.esp_settings")
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     evolution = scene.frog_jump.evolution

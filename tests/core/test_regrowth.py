@@ -29,9 +29,6 @@ OVERSIZE = {
     "frog_addon/sim/mjcf_import.py": 1080,
     # the run: folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 917,
-    # ESP's settings (Table 2, ESP 3.0's options) and its whole algorithm, the
-    # lesion test included
-    "frog_addon/optimize/esp.py": 624,
     # the Ray evaluator and the experiment's Ray tasks together
     "frog_addon/evolve/ray_backend.py": 730,
 }
