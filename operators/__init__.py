@@ -17,8 +17,9 @@ from . import (
 )
 
 # In registration order (the add-on's __init__.py registers them, each with its
-# own register(), and unregisters them in reverse); problems.py and session.py
-# are shared helpers, not operators; undo.py registers the undo handlers.
+# own register(), and unregisters them in reverse); problems.py, session.py and
+# app_handlers.py are shared helpers, not operators; undo.py registers the undo
+# handlers.
 _modules = (undo, engine, authoring, muscles, mirror, model_files, mjcf_import, evolution, bake,
             render, examples, analysis)
 

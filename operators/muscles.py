@@ -11,6 +11,7 @@ from bpy.props import StringProperty
 
 from ..adapters import blender_to_core, core_to_blender
 from ..frog_addon.model.spec import side_of_name
+from . import app_handlers
 from .authoring import UNDOABLE, next_order
 from .problems import compile_problem, structurally_valid_spec
 
@@ -193,17 +194,18 @@ def track_selection_order(scene, _depsgraph=None):
         wm.frog_selection_order = order
 
 
+HANDLERS = ((bpy.app.handlers.depsgraph_update_post, track_selection_order),)
+
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     bpy.types.WindowManager.frog_selection_order = StringProperty(default="")
-    bpy.app.handlers.depsgraph_update_post.append(track_selection_order)
+    app_handlers.add(HANDLERS)
 
 
 def unregister():
-    if track_selection_order in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.remove(track_selection_order)
+    app_handlers.remove(HANDLERS)
     del bpy.types.WindowManager.frog_selection_order
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

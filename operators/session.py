@@ -27,7 +27,7 @@ from pathlib import Path
 import bpy
 
 from ..adapters import core_to_blender, stage
-from . import undo
+from . import app_handlers, undo
 
 TIMER_INTERVAL_S = 0.05
 BACKGROUND_POLL_S = 0.01
@@ -341,16 +341,13 @@ HANDLERS = (
 
 
 def register():
-    for handlers, handler in HANDLERS:
-        handlers.append(handler)
+    app_handlers.add(HANDLERS)
     atexit.register(SESSIONS.stop)
 
 
 def unregister():
     SESSIONS.stop()
     atexit.unregister(SESSIONS.stop)
-    for handlers, handler in HANDLERS:
-        if handler in handlers:
-            handlers.remove(handler)
+    app_handlers.remove(HANDLERS)
     if bpy.app.timers.is_registered(timer_pump):
         bpy.app.timers.unregister(timer_pump)

@@ -20,6 +20,8 @@ import functools
 
 import bpy
 
+from . import app_handlers
+
 RUN_FOLDERS: dict[str, str] = {}
 """Scene name -> the folder of the run last started or resumed in it, this session."""
 
@@ -85,14 +87,11 @@ HANDLERS = (
 
 
 def register():
-    for handlers, handler in HANDLERS:
-        handlers.append(handler)
+    app_handlers.add(HANDLERS)
 
 
 def unregister():
-    for handlers, handler in HANDLERS:
-        if handler in handlers:
-            handlers.remove(handler)
+    app_handlers.remove(HANDLERS)
     RUN_FOLDERS.clear()
 
 
