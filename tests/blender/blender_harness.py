@@ -20,6 +20,30 @@ import bpy
 from tools.checkout import load_addon
 
 
+def tiny_budget(scene, generations, episode_steps=30, **evolution):
+    """Give the scene's evolution a budget of seconds: short episodes, few
+    networks; `evolution` overrides those of the evolution settings."""
+    scene.frog_jump.environment.episode_steps = episode_steps
+    settings = scene.frog_jump.evolution
+    settings.generations = generations
+    chosen = {"subpop_size": 4, "trials_per_neuron": 2, "hidden_units": 3, "preview_every": 0}
+    for name, value in {**chosen, **evolution}.items():
+        setattr(settings, name, value)
+
+
+def tiny_frog(folder, generations=2, **budget):
+    """The paper frog in an empty file with a tiny budget (`tiny_budget`),
+    saved as folder/frog.blend so that its runs go beside it. Uses whichever
+    add-on is registered: the checkout's or, in tests/blender_app, the
+    installed extension."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert bpy.ops.frog.create_paper_frog() == {"FINISHED"}
+    scene = bpy.context.scene
+    tiny_budget(scene, generations, **budget)
+    bpy.ops.wm.save_as_mainfile(filepath=str(folder / "frog.blend"))
+    return scene
+
+
 def addon_classes(addon):
     """Every class the add-on registers, in registration order."""
     return [cls for module in addon._modules for cls in module.classes]

@@ -278,7 +278,7 @@ def test_quick_check_replays_the_runs_best_on_the_edited_model(addon, tmp_path):
 
 
 def test_wraps_are_mirrored_and_survive_a_json_round_trip(addon, tmp_path):
-    from test_authoring import close, read, spec_dict
+    from test_authoring import close, read, spec_dict, through_json
 
     empty_file()
     bpy.ops.frog.create_paper_frog()
@@ -297,10 +297,4 @@ def test_wraps_are_mirrored_and_survive_a_json_round_trip(addon, tmp_path):
     assert [w.joint for w in left + right] == ["hip.L", "hip.R"]
     x, y, z = left[0].side_point_m
     assert close(list(right[0].side_point_m), [x, -y, z], 1e-4)
-    path = tmp_path / "frog.json"
-    assert bpy.ops.frog.export_spec(filepath=str(path)) == {"FINISHED"}
-    empty_file()
-    assert bpy.ops.frog.import_spec(filepath=str(path)) == {"FINISHED"}
-    again, problems = read()
-    assert problems == []
-    assert close(spec_dict(again), spec_dict(spec))
+    assert close(spec_dict(through_json(tmp_path)), spec_dict(spec))

@@ -70,6 +70,18 @@ def spec_dict(spec):
     return json.loads(spec_to_json(spec))["spec"]
 
 
+def through_json(tmp_path):
+    """The scene's frog saved as a JSON model and built again in an empty
+    file: the rebuilt scene's spec, which has no problems."""
+    path = tmp_path / "frog.json"
+    assert bpy.ops.frog.export_spec(filepath=str(path)) == {"FINISHED"}
+    empty_file()
+    assert bpy.ops.frog.import_spec(filepath=str(path)) == {"FINISHED"}
+    spec, problems = read()
+    assert problems == []
+    return spec
+
+
 def structure(model):
     """An MJCF's structure: names and tree of bodies, joints with ranges,
     tendons, actuators with their parameters, sensors."""
@@ -115,13 +127,7 @@ def test_scene_spec_scene_spec_gives_equal_specs(addon, tmp_path):
     first, _ = read()
     # the preset itself survives the scene, up to single precision
     assert close(spec_dict(first), spec_dict(paper_frog()))
-    path = tmp_path / "frog.json"
-    assert bpy.ops.frog.export_spec(filepath=str(path)) == {"FINISHED"}
-    empty_file()
-    assert bpy.ops.frog.import_spec(filepath=str(path)) == {"FINISHED"}
-    second, problems = read()
-    assert problems == []
-    assert close(spec_dict(first), spec_dict(second))
+    assert close(spec_dict(first), spec_dict(through_json(tmp_path)))
 
 
 def test_a_small_creature_built_with_the_operators_only(addon, tmp_path):

@@ -1,22 +1,14 @@
 """Cancel while a generation that asks for a preview is still undrained."""
 
 import bpy
+from blender_harness import tiny_frog
 
 from tools.checkout import load_addon
 
 
 def test_cancel_with_a_preview_due_in_the_undrained_events(addon, tmp_path):
-    bpy.ops.wm.read_homefile(use_empty=True)
-    bpy.ops.frog.create_paper_frog()
-    scene = bpy.context.scene
-    scene.frog_jump.environment.episode_steps = 30
-    evolution = scene.frog_jump.evolution
-    evolution.generations = 100_000
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 2
-    evolution.hidden_units = 3
-    evolution.preview_every = 1  # every generation's event asks for one
-    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
+    # preview_every=1: every generation's event asks for one
+    tiny_frog(tmp_path, generations=100_000, preview_every=1)
     sessions = load_addon().operators.session.SESSIONS
     assert bpy.ops.frog.evolve_start(name="due", wait=False) == {"FINISHED"}
     try:

@@ -6,6 +6,7 @@ import json
 
 import bpy
 import mathutils
+from blender_harness import tiny_frog
 
 from tools.checkout import load_addon
 
@@ -14,22 +15,6 @@ TRAJECTORY = importlib.import_module(f"{load_addon().__name__}.frog_addon.sim.tr
 
 def session_module():
     return load_addon().operators.session
-
-
-def tiny_frog(tmp_path, generations=3):
-    """The paper frog with a budget of seconds: short episodes, few networks."""
-    bpy.ops.wm.read_homefile(use_empty=True)
-    bpy.ops.frog.create_paper_frog()
-    scene = bpy.context.scene
-    scene.frog_jump.environment.episode_steps = 30
-    evolution = scene.frog_jump.evolution
-    evolution.generations = generations
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 2
-    evolution.hidden_units = 3
-    evolution.preview_every = 0
-    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
-    return scene
 
 
 def world_matrix_at(obj, frame):
@@ -51,7 +36,7 @@ def baked_fcurves(obj):
 
 
 def test_evolve_in_background_mode_then_the_keys_equal_the_trajectory(addon, tmp_path):
-    scene = tiny_frog(tmp_path)
+    scene = tiny_frog(tmp_path, generations=3)
     assert bpy.ops.frog.evolve_start(name="tiny") == {"FINISHED"}
     folder = tmp_path / "frog_frog_runs" / "tiny"
     assert (folder / "checkpoint.json").exists() and (folder / "trajectory.npz").exists()
@@ -86,17 +71,29 @@ def test_evolve_in_background_mode_then_the_keys_equal_the_trajectory(addon, tmp
             - mathutils.Vector(trajectory.head_position_m[30])).length < 1e-6
 
 
-def test_the_panel_evolves_with_cosyne_and_resumes_it(addon, tmp_path):
+def evolved_with(tmp_path, algorithm):
+    """The tiny frog evolved 2 generations from the panel with `algorithm`:
+    its scene, run folder and checkpoint."""
     scene = tiny_frog(tmp_path, generations=2)
-    scene.frog_jump.evolution.algorithm = "cosyne"
-    assert bpy.ops.frog.evolve_start(name="cosyne") == {"FINISHED"}
-    folder = tmp_path / "frog_frog_runs" / "cosyne"
+    scene.frog_jump.evolution.algorithm = algorithm
+    assert bpy.ops.frog.evolve_start(name=algorithm) == {"FINISHED"}
+    folder = tmp_path / "frog_frog_runs" / algorithm
     document = json.loads((folder / "checkpoint.json").read_text())
-    assert document["optimizer"]["format"] == "frog_addon.cosyne"
-    assert [entry["evaluations"] for entry in document["history"]] == [40, 100]
+    assert document["optimizer"]["format"] == f"frog_addon.{algorithm}"
+    return scene, folder, document
+
+
+def resumed_to_3_generations(scene, folder):
+    """The run resumed from the panel to 3 generations: its checkpoint."""
     scene.frog_jump.evolution.generations = 3
     assert bpy.ops.frog.evolve_start(resume=True) == {"FINISHED"}
-    document = json.loads((folder / "checkpoint.json").read_text())
+    return json.loads((folder / "checkpoint.json").read_text())
+
+
+def test_the_panel_evolves_with_cosyne_and_resumes_it(addon, tmp_path):
+    scene, folder, document = evolved_with(tmp_path, "cosyne")
+    assert [entry["evaluations"] for entry in document["history"]] == [40, 100]
+    document = resumed_to_3_generations(scene, folder)
     assert [entry["evaluations"] for entry in document["history"]] == [40, 100, 160]
 
 
@@ -104,12 +101,7 @@ def test_the_panel_evolves_with_cmaes_and_resumes_it(addon, tmp_path):
     # pycma is the extension's bundled wheel in an installed add-on (tests/
     # test_extension_install.py), the Blender line's venv's here.
     cmaes = importlib.import_module(f"{addon.__name__}.frog_addon.optimize.cmaes")
-    scene = tiny_frog(tmp_path, generations=2)
-    scene.frog_jump.evolution.algorithm = "cmaes"
-    assert bpy.ops.frog.evolve_start(name="cmaes") == {"FINISHED"}
-    folder = tmp_path / "frog_frog_runs" / "cmaes"
-    document = json.loads((folder / "checkpoint.json").read_text())
-    assert document["optimizer"]["format"] == "frog_addon.cmaes"
+    scene, folder, document = evolved_with(tmp_path, "cmaes")
     settings = cmaes.CmaesSettings.from_json(document["optimizer"]["settings"])
     assert settings.n_subpopulations == 3
     per_generation = settings.networks_per_generation  # pycma's 4 + floor(3 ln n)
@@ -117,9 +109,7 @@ def test_the_panel_evolves_with_cmaes_and_resumes_it(addon, tmp_path):
         per_generation, 2 * per_generation
     ]
     assert (folder / "trajectory.npz").exists()
-    scene.frog_jump.evolution.generations = 3
-    assert bpy.ops.frog.evolve_start(resume=True) == {"FINISHED"}
-    document = json.loads((folder / "checkpoint.json").read_text())
+    document = resumed_to_3_generations(scene, folder)
     assert len(document["history"]) == 3 and document["history"][-1]["evaluations"] == (
         3 * per_generation
     )

@@ -5,6 +5,7 @@ path stays an option, and every scene the add-on makes renders with F12."""
 import bpy
 import mathutils
 import numpy as np
+from blender_harness import tiny_frog
 from bpy_extras.object_utils import world_to_camera_view
 
 from tools.checkout import load_addon
@@ -118,8 +119,6 @@ def test_the_light_comes_into_the_picture_when_the_frog_nears_it(addon, tmp_path
 
 def test_the_live_evolution_scene_gets_a_camera_from_its_preview(addon, tmp_path):
     """A frog built by hand has no camera; Evolve's baked preview gives its scene one."""
-    from test_evolution import tiny_frog
-
     scene = tiny_frog(tmp_path, generations=1)
     camera = scene.camera
     scene.camera = None

@@ -2,25 +2,17 @@
 whose every simulation diverged, previews that follow a renamed scene, and
 refusals in Blender's words (bpy module or Blender binary)."""
 
+import blender_harness
 import bpy
 
 from tools.checkout import load_addon
 
 
 def tiny_frog(tmp_path, generations=2, preview_every=0):
-    bpy.ops.wm.read_homefile(use_empty=True)
-    bpy.ops.frog.create_paper_frog()
-    scene = bpy.context.scene
-    scene.frog_jump.environment.episode_steps = 20
-    evolution = scene.frog_jump.evolution
-    evolution.generations = generations
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 1
-    evolution.hidden_units = 2
-    evolution.threads = 1
-    evolution.preview_every = preview_every
-    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "frog.blend"))
-    return scene
+    """A smaller budget still: these runs need only to end."""
+    return blender_harness.tiny_frog(
+        tmp_path, generations, episode_steps=20, trials_per_neuron=1, hidden_units=2, threads=1,
+        preview_every=preview_every)
 
 
 def refusal(call):

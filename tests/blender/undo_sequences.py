@@ -20,9 +20,10 @@ import traceback
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
+sys.path[:0] = [str(ROOT), str(Path(__file__).resolve().parent)]
 
 import bpy  # noqa: E402
+from blender_harness import tiny_budget  # noqa: E402
 
 from tools.checkout import blender_site, load_addon  # noqa: E402
 
@@ -34,21 +35,11 @@ session = addon.operators.session
 undo = getattr(addon.operators, "undo", None)  # None: an add-on without undo handling
 
 
-def tiny_settings(scene, preview_every=0):
-    scene.frog_jump.environment.episode_steps = 30
-    evolution = scene.frog_jump.evolution
-    evolution.generations = 2
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 2
-    evolution.hidden_units = 3
-    evolution.preview_every = preview_every
-
-
 def frog_file(work, evolve=False, bake=False):
     """A saved file holding the paper frog (evolved and baked if asked), opened."""
     bpy.ops.wm.read_homefile(use_empty=True)
     assert bpy.ops.frog.create_paper_frog() == {"FINISHED"}
-    tiny_settings(bpy.context.scene)
+    tiny_budget(bpy.context.scene, generations=2)
     path = str(work / "frog.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     if evolve:
@@ -78,18 +69,18 @@ def evaluate():
     bpy.context.view_layer.update()
 
 
-def undo_redo(times=2):
+def undo_redo(times=2, count=lambda: len(bpy.data.actions)):
     """Undo `times` steps, then redo them, evaluating after each; returns
-    the numbers of actions seen after each step."""
+    `count()` (by default the number of actions) after each step."""
     seen = []
     for _ in range(times):
         assert bpy.ops.ed.undo() == {"FINISHED"}
         evaluate()
-        seen.append(len(bpy.data.actions))
+        seen.append(count())
     for _ in range(times):
         assert bpy.ops.ed.redo() == {"FINISHED"}
         evaluate()
-        seen.append(len(bpy.data.actions))
+        seen.append(count())
     return seen
 
 
@@ -139,8 +130,7 @@ def seq_clear_bake(work):
 def seq_evolve_preview(work):
     """Undo while a run goes on and while its live preview is half baked."""
     frog_file(work)
-    tiny_settings(bpy.context.scene, preview_every=1)
-    bpy.context.scene.frog_jump.evolution.generations = 4
+    tiny_budget(bpy.context.scene, generations=4, preview_every=1)
     session.BAKE_SLICE_S = 0.0  # one object a pump: the undo lands inside a preview's bake
     assert bpy.ops.frog.evolve_start(name="live", wait=False) == {"FINISHED"}
     active = session.SESSIONS.active
@@ -175,12 +165,8 @@ def seq_load_example(work):
     assert bpy.ops.frog.load_example_run(example="paper-muscle") == {"FINISHED"}
     assert len(bpy.data.scenes) == scenes + 1
     evaluate()
-    assert bpy.ops.ed.undo() == {"FINISHED"}
-    evaluate()
-    assert len(bpy.data.scenes) == scenes
-    assert bpy.ops.ed.redo() == {"FINISHED"}
-    evaluate()
-    assert len(bpy.data.scenes) == scenes + 1
+    seen = undo_redo(1, lambda: len(bpy.data.scenes))
+    assert seen == [scenes, scenes + 1], seen
     agrees()
 
 
@@ -192,12 +178,8 @@ def seq_create_paper_frog(work):
     assert bpy.ops.frog.create_paper_frog() == {"FINISHED"}
     count = len(bpy.data.objects)
     evaluate()
-    assert bpy.ops.ed.undo() == {"FINISHED"}
-    evaluate()
-    assert len(bpy.data.objects) == 0
-    assert bpy.ops.ed.redo() == {"FINISHED"}
-    evaluate()
-    assert len(bpy.data.objects) == count
+    seen = undo_redo(1, lambda: len(bpy.data.objects))
+    assert seen == [0, count], seen
     agrees()
 
 
@@ -255,13 +237,11 @@ def seq_render_jump(work):
     assert bpy.ops.frog.render_animation(
         filepath=str(work / "render"), output="PNG", resolution_x=64, resolution_y=36,
         frame_step=15) == {"FINISHED"}
-    assert scene.camera is not None and len(bpy.data.objects) > objects
+    staged = len(bpy.data.objects)
+    assert scene.camera is not None and staged > objects
     evaluate()
-    assert bpy.ops.ed.undo() == {"FINISHED"}
-    evaluate()
-    assert len(bpy.data.objects) == objects
-    assert bpy.ops.ed.redo() == {"FINISHED"}
-    evaluate()
+    seen = undo_redo(1, lambda: len(bpy.data.objects))
+    assert seen == [objects, staged], seen
     assert bpy.context.scene.camera is not None
     agrees()
 

@@ -13,9 +13,11 @@ draw; a via point moved updates the panel.
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+REPO_ROOT = Path(__file__).resolve().parents[2]
+sys.path[:0] = [str(REPO_ROOT), str(REPO_ROOT / "tests" / "blender")]
 
 import bpy  # noqa: E402
+from blender_harness import tiny_budget  # noqa: E402
 
 from tools import blender_window  # noqa: E402
 
@@ -65,13 +67,7 @@ def script(driver, folder):
         assert bpy.ops.frog.create_paper_frog() == {"FINISHED"}
     yield from driver.sidebar("Frog")
     scene = bpy.context.scene
-    scene.frog_jump.environment.episode_steps = 30
-    evolution = scene.frog_jump.evolution
-    evolution.generations = GENERATIONS
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 2
-    evolution.hidden_units = 3
-    evolution.preview_every = 1
+    tiny_budget(scene, GENERATIONS, preview_every=1)
     bpy.ops.wm.save_as_mainfile(filepath=str(folder / "window.blend"))
     yield from driver.wait_redraws()
 
@@ -106,7 +102,7 @@ def script(driver, folder):
     driver.record("frames in the scene", scene.frame_end - scene.frame_start + 1)
 
     # Cancel a run that would not end by itself
-    evolution.generations = ENDLESS_GENERATIONS
+    scene.frog_jump.evolution.generations = ENDLESS_GENERATIONS
     with driver.override():
         assert bpy.ops.frog.evolve_start(name="cancelled") == {"FINISHED"}
     yield from driver.wait_until(lambda: progress.generation >= 1, "a generation to cancel")

@@ -7,22 +7,7 @@ import sys
 from pathlib import Path
 
 import bpy
-
-
-def tiny_frog(folder, generations=2):
-    """The paper frog with a budget of seconds, saved so its runs go beside it."""
-    bpy.ops.wm.read_homefile(use_empty=True)
-    assert bpy.ops.frog.create_paper_frog() == {"FINISHED"}
-    scene = bpy.context.scene
-    scene.frog_jump.environment.episode_steps = 30
-    evolution = scene.frog_jump.evolution
-    evolution.generations = generations
-    evolution.subpop_size = 4
-    evolution.trials_per_neuron = 2
-    evolution.hidden_units = 3
-    evolution.preview_every = 0
-    bpy.ops.wm.save_as_mainfile(filepath=str(folder / "frog.blend"))
-    return scene
+from blender_harness import tiny_frog  # tests/blender's: the runner puts it on sys.path
 
 
 def key_counts(obj):
