@@ -1,7 +1,7 @@
 """Import MJCF: any MuJoCo model as the add-on's editable objects
 (``frog.import_mjcf``, in File > Import and the Frog tab's Model panel).
 
-The core reads the file (frog_addon/sim/mjcf_import.py) and the scene is
+The core reads the file (frog_addon/sim/mjcf_import/) and the scene is
 built as Import Model (JSON) builds it; the file's lights and cameras become
 Blender lights and cameras. What the add-on cannot hold is reported in one
 message (a warning; with Strict, a refusal). A file that cannot be read

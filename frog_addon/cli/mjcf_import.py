@@ -1,5 +1,5 @@
 """`python -m frog_addon import-mjcf FILE -o spec.json [--strict]`: a MuJoCo
-model as the add-on's model (sim/mjcf_import.py), with what it could not hold
+model as the add-on's model (sim/mjcf_import/), with what it could not hold
 listed.
 
     python -m frog_addon import-mjcf hopper.xml -o hopper.json

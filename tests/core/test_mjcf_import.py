@@ -1,4 +1,4 @@
-"""MJCF import (sim/mjcf_import.py): the add-on's own exports come back as the
+"""MJCF import (sim/mjcf_import/): the add-on's own exports come back as the
 same MJCF; foreign models (gymnasium's, from the installed package) compile
 after import and export with MuJoCo's bodies, joints, ranges, masses and
 inertias; every element the add-on cannot hold is named, and --strict refuses."""

@@ -25,8 +25,6 @@ MAX_LINES = 600
 # Today's oversize modules with their line counts; each stays listed until it
 # is split below MAX_LINES, and none may grow meanwhile.
 OVERSIZE = {
-    # the MJCF import: every element of MuJoCo's schema the add-on reads or refuses
-    "frog_addon/sim/mjcf_import.py": 1080,
     # the run: folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 917,
     # the Ray evaluator and the experiment's Ray tasks together
