@@ -23,9 +23,9 @@ import os
 import mujoco
 import numpy as np
 
-from frog_addon.sim.controller import ElmanNetworks
 from frog_addon.sim.evaluation import ControlIO
 from frog_addon.sim.mjcf import initial_data
+from lab.guards import network_episode
 from lab.physics_candidates import CANDIDATES, MODES, default_spec, evolved_controllers
 
 STAGES = (
@@ -50,20 +50,12 @@ def profile(compiled, genomes: np.ndarray) -> tuple[dict[str, float], float, flo
     totals = dict.fromkeys((name for name, _ in STAGES), 0.0)
     contacts = iterations = physics_steps = 0
     for genome in genomes:
-        network = ElmanNetworks.from_neuron_genomes(
-            io.network_shape(genome.shape[0]), genome[None], io.output_kind
-        )
         data = initial_data(compiled)
         before = {name: data.timer[timer].duration for name, timer in STAGES}
-        for _ in range(layout.episode_steps):
-            inputs = io.inputs(data.sensordata[None], data.qpos[None])
-            data.ctrl[:] = io.controls(network.step(inputs))[0]
-            for _ in range(layout.substeps):
-                mujoco.mj_step(model, data)
-                contacts += data.ncon
-                iterations += int(data.solver_niter[0])
-                physics_steps += 1
-            mujoco.mj_forward(model, data)
+        for _ in network_episode(model, layout, io, genome, data):
+            contacts += data.ncon
+            iterations += int(data.solver_niter[0])
+            physics_steps += 1
         for name, timer in STAGES:
             totals[name] += data.timer[timer].duration - before[name]
     control_steps = len(genomes) * layout.episode_steps

@@ -59,8 +59,8 @@ from frog_addon.model.spec import (
     VirtualMuscle,
 )
 from frog_addon.sim import mjcf
-from frog_addon.sim.controller import ElmanNetworks
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from lab.guards import network_episode
 
 N_HIDDEN = 20
 SIZES = (2, 4, 8, 16, 32)
@@ -262,20 +262,12 @@ def profile(point: Point) -> None:
     model, layout, io = compiled.model, compiled.layout, point.evaluator.io
     contacts = rows = iterations = physics_steps = 0
     for genome in point.genomes[:PROFILED_NETWORKS]:
-        network = ElmanNetworks.from_neuron_genomes(
-            io.network_shape(genome.shape[0]), genome[None], io.output_kind
-        )
         data = mjcf.initial_data(compiled)
-        for _ in range(layout.episode_steps):
-            inputs = io.inputs(data.sensordata[None], data.qpos[None])
-            data.ctrl[:] = io.controls(network.step(inputs))[0]
-            for _ in range(layout.substeps):
-                mujoco.mj_step(model, data)
-                contacts += data.ncon
-                rows += data.nefc
-                iterations += int(data.solver_niter[0])
-                physics_steps += 1
-            mujoco.mj_forward(model, data)
+        for _ in network_episode(model, layout, io, genome, data):
+            contacts += data.ncon
+            rows += data.nefc
+            iterations += int(data.solver_niter[0])
+            physics_steps += 1
     point.contacts = contacts / physics_steps
     point.constraint_rows = rows / physics_steps
     point.solver_iterations = iterations / physics_steps

@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from frog_addon.model.spec import FrogSpec
+from frog_addon.sim.controller import ElmanNetworks
 from frog_addon.sim.evaluation import ControlIO
 from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range
 from frog_addon.sim.mjcf import CompiledFrog, PhysicsSettings, initial_data
@@ -181,13 +182,28 @@ class RangeExcess:
     fitness: float
 
 
+def network_episode(model, layout, io: ControlIO, genome: np.ndarray, data):
+    """One network's episode (neuron genomes (H, L)) on `data`, as the
+    evaluator runs it: each control step the network's controls, `substeps`
+    mj_steps, then mj_forward for the sensors. A generator: it yields after
+    every mj_step, for the caller to look at `data`."""
+    network = ElmanNetworks.from_neuron_genomes(
+        io.network_shape(genome.shape[0]), genome[None], io.output_kind
+    )
+    for _ in range(layout.episode_steps):
+        inputs = io.inputs(data.sensordata[None], data.qpos[None])
+        data.ctrl[:] = io.controls(network.step(inputs))[0]
+        for _ in range(layout.substeps):
+            mujoco.mj_step(model, data)
+            yield
+        mujoco.mj_forward(model, data)
+
+
 def range_excess(compiled: CompiledFrog, genome: np.ndarray, symmetric: bool = True
                  ) -> RangeExcess:
     """One network's episode (neuron genomes (H, L)) on one MjData, as the
     evaluator runs it, every physics step's joint angles against the ranges
     (in `compiled.layout.joint_names` order)."""
-    from frog_addon.sim.controller import ElmanNetworks
-
     model, layout = compiled.model, compiled.layout
     io = ControlIO.of(layout, symmetric)
     genome = np.asarray(genome, dtype=np.float64)

@@ -58,6 +58,7 @@ from frog_addon.sim.evaluation import BatchEvaluator
 from frog_addon.sim.variants import preset
 from lab import guards
 from lab.physics_audit import audit_genome
+from lab.physics_candidates import distinct_best
 
 MODES = ("muscle", "skeleton")
 N_HIDDEN = 20
@@ -115,15 +116,7 @@ def short_evolution(compiled: mjcf.CompiledFrog, mode: str, generations: int, pe
         index = int(np.argmin(fitness))
         if fitness[index] < best_fitness:
             best_fitness, best_genome = float(fitness[index]), generation.genomes[index].copy()
-    chosen, seen = [best_genome], set()
-    for index in np.argsort(fitness, kind="stable"):
-        neurons = tuple(generation.neuron_indices[index])
-        if neurons in seen or not np.isfinite(fitness[index]):
-            continue
-        seen.add(neurons)
-        chosen.append(generation.genomes[index])
-        if len(seen) == per_run:
-            break
+    chosen = [best_genome, *distinct_best(generation, fitness, per_run)]
     return chosen, best_fitness, time.process_time() - start
 
 

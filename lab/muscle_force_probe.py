@@ -45,6 +45,17 @@ def episode(compiled, rng, seconds):
     return False, fastest
 
 
+def episodes_row(compiled, arguments) -> str:
+    """The table's last two columns for `arguments.episodes` random episodes
+    (seeded 0): how many diverged, the fastest head of those that did not."""
+    rng = np.random.default_rng(0)
+    results = [episode(compiled, rng, arguments.seconds) for _ in range(arguments.episodes)]
+    diverged = sum(d for d, _ in results)
+    speeds = [s for d, s in results if not d]
+    fastest = f"{max(speeds):.3g}" if speeds else "-"
+    return f"{diverged}/{len(results)} | {fastest}"
+
+
 def light_bodies(spec, arguments):
     """The same episodes with one body's mass a fraction of the creature's."""
     mass = creature_weight_n(spec) / STANDARD_GRAVITY_M_S2
@@ -55,12 +66,7 @@ def light_bodies(spec, arguments):
         bodies = [dataclasses.replace(b, mass_kg=fraction * mass)
                   if b.name == arguments.light_body else b for b in spec.bodies]
         compiled = build_model(dataclasses.replace(spec, bodies=bodies))
-        rng = np.random.default_rng(0)
-        results = [episode(compiled, rng, arguments.seconds) for _ in range(arguments.episodes)]
-        diverged = sum(d for d, _ in results)
-        speeds = [s for d, s in results if not d]
-        fastest = f"{max(speeds):.3g}" if speeds else "-"
-        print(f"{fraction:g} | {fraction * mass:.3g} | {diverged}/{len(results)} | {fastest}")
+        print(f"{fraction:g} | {fraction * mass:.3g} | {episodes_row(compiled, arguments)}")
 
 
 def main():
@@ -89,12 +95,7 @@ def main():
             scale = factor * weight / spec.muscle(name).max_force_n
             compiled.model.actuator_gainprm[index, :3] *= scale
             compiled.model.actuator_forcerange[index] *= scale
-        rng = np.random.default_rng(0)
-        results = [episode(compiled, rng, arguments.seconds) for _ in range(arguments.episodes)]
-        diverged = sum(d for d, _ in results)
-        speeds = [s for d, s in results if not d]
-        fastest = f"{max(speeds):.3g}" if speeds else "-"
-        print(f"{factor:g} | {factor * weight:.4g} | {diverged}/{len(results)} | {fastest}")
+        print(f"{factor:g} | {factor * weight:.4g} | {episodes_row(compiled, arguments)}")
 
 
 if __name__ == "__main__":

@@ -44,16 +44,13 @@ def audit_genome(compiled, genome: np.ndarray, symmetric: bool = True) -> Audit:
     evaluator runs it, inspecting every substep."""
     import mujoco
 
-    from frog_addon.sim.controller import ElmanNetworks
     from frog_addon.sim.evaluation import ControlIO
+    from lab.guards import network_episode
 
     layout = compiled.layout
     model = copy.copy(compiled.model)  # the energy flag must not leak into the caller's model
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     io = ControlIO.of(layout, symmetric)
-    network = ElmanNetworks.from_neuron_genomes(
-        io.network_shape(genome.shape[0]), genome[None], io.output_kind
-    )
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, layout.initial_key)
     mujoco.mj_forward(model, data)
@@ -62,24 +59,18 @@ def audit_genome(compiled, genome: np.ndarray, symmetric: bool = True) -> Audit:
     body_speed = np.zeros(model.nbody)
     positive_work = 0.0
     start_energy = float(data.energy.sum())
-    for _ in range(layout.episode_steps):
-        data.ctrl[:] = io.controls(network.step(io.inputs(data.sensordata[None], data.qpos[None])))[
-            0
-        ]
-        for _ in range(layout.substeps):
-            mujoco.mj_step(model, data)
-            power = data.actuator_force * data.actuator_velocity
-            positive_work += float(power[power > 0].sum()) * model.opt.timestep
-            for contact in data.contact[: data.ncon]:
-                geom = contact.geom2 if contact.geom1 == layout.floor_geom_id else contact.geom1
-                deepest[geom] = min(deepest[geom], contact.dist)
-            joint_speed = np.maximum(joint_speed, np.abs(data.qvel))
-            # each body origin's linear velocity, as mj_objectVelocity gives it:
-            # cvel is (angular, linear) at the subtree centre of mass of the root
-            offset = data.xpos - data.subtree_com[model.body_rootid]
-            linear = data.cvel[:, 3:] - np.cross(offset, data.cvel[:, :3])
-            body_speed = np.maximum(body_speed, np.linalg.norm(linear, axis=1))
-        mujoco.mj_forward(model, data)
+    for _ in network_episode(model, layout, io, genome, data):
+        power = data.actuator_force * data.actuator_velocity
+        positive_work += float(power[power > 0].sum()) * model.opt.timestep
+        for contact in data.contact[: data.ncon]:
+            geom = contact.geom2 if contact.geom1 == layout.floor_geom_id else contact.geom1
+            deepest[geom] = min(deepest[geom], contact.dist)
+        joint_speed = np.maximum(joint_speed, np.abs(data.qvel))
+        # each body origin's linear velocity, as mj_objectVelocity gives it:
+        # cvel is (angular, linear) at the subtree centre of mass of the root
+        offset = data.xpos - data.subtree_com[model.body_rootid]
+        linear = data.cvel[:, 3:] - np.cross(offset, data.cvel[:, :3])
+        body_speed = np.maximum(body_speed, np.linalg.norm(linear, axis=1))
     return Audit(
         deepest_penetration_m=-deepest,
         fastest_joint_rad_s=joint_speed,

@@ -105,6 +105,21 @@ class Controllers:
     generation: np.ndarray
 
 
+def distinct_best(generation, fitness, count: int) -> list:
+    """The genomes of the `count` fittest networks of an ESP generation with
+    finite fitness and each a neuron set of its own, fittest first."""
+    chosen, seen = [], set()
+    for index in np.argsort(fitness, kind="stable"):
+        neurons = tuple(generation.neuron_indices[index])
+        if neurons in seen or not np.isfinite(fitness[index]):
+            continue
+        seen.add(neurons)
+        chosen.append(generation.genomes[index])
+        if len(seen) == count:
+            break
+    return chosen
+
+
 def evolved_controllers(
     spec: FrogSpec, mode: str, seeds=(1, 2), generations: int = 5, per_seed: int = 6
 ) -> Controllers:
@@ -127,15 +142,7 @@ def evolved_controllers(
             esp.tell(fitness)
         if first_generation is None:
             first_generation = generation.genomes
-        seen = set()
-        for index in np.argsort(fitness, kind="stable"):
-            neurons = tuple(generation.neuron_indices[index])
-            if neurons in seen or not np.isfinite(fitness[index]):
-                continue
-            seen.add(neurons)
-            chosen.append(generation.genomes[index])
-            if len(seen) == per_seed:
-                break
+        chosen += distinct_best(generation, fitness, per_seed)
     controllers = Controllers(np.stack(chosen), first_generation)
     files.make_parent_folder(path)
     files.write_npz(path, {"genomes": controllers.genomes, "generation": controllers.generation})
