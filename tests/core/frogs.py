@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from frog_addon.evolve.run import EvolutionRun
 from frog_addon.model import presets
 from frog_addon.model.spec import (
     AttachmentPoint,
@@ -19,6 +20,15 @@ def short_frog(steps=30):
     spec = presets.paper_frog()
     spec.environment.episode_steps = steps
     return spec
+
+
+def replayed_run(folder, settings, generations):
+    """A run of the short frog (5 steps) `generations` into its settings', on
+    one thread, its best replayed: its folder."""
+    run = EvolutionRun.create(folder, short_frog(steps=5), settings, nthread=1)
+    run.run(max_generations=generations)
+    run.replay_best()
+    return run.folder
 
 
 def straight_arm(wraps=()):

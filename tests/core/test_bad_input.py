@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from frogs import short_frog, straight_arm
+from frogs import replayed_run, short_frog, straight_arm
 
 from frog_addon.cli import main as cli
 from frog_addon.evolve.run import EvolutionRun, best_trajectory, trajectory_is_current
@@ -183,11 +183,7 @@ SETTINGS = RunSettings(mode="skeleton", generations=3, n_hidden=2, subpop_size=4
 @pytest.fixture(scope="module")
 def half_run(tmp_path_factory):
     """A run two generations into three, replayed."""
-    run = EvolutionRun.create(tmp_path_factory.mktemp("bad-input") / "run", short_frog(steps=5),
-                              SETTINGS, nthread=1)
-    run.run(max_generations=2)
-    run.replay_best()
-    return run.folder
+    return replayed_run(tmp_path_factory.mktemp("bad-input") / "run", SETTINGS, generations=2)
 
 
 def test_resume_refuses_fewer_generations_than_done(half_run, tmp_path, capsys):

@@ -13,17 +13,24 @@ import pytest
 HERE = Path(__file__).resolve().parent
 
 
-@pytest.mark.skipif(sys.platform == "win32", reason="forks a child per crash point")
-def test_every_crash_point_leaves_no_run_or_one_that_resumes_bit_identically(tmp_path):
+def crash_report(tmp_path, *command):
+    """What crash_points.py found killing `command` (its arguments after the
+    work folder) at each of its file operations, over 30 of them."""
     result = subprocess.run(
-        [sys.executable, str(HERE / "crash_points.py"), str(tmp_path)],
+        [sys.executable, str(HERE / "crash_points.py"), str(tmp_path), *command],
         cwd=HERE.parents[1], capture_output=True, text=True,
         env={**os.environ, "PYTHONPATH": str(HERE.parents[1])},
     )
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
+    assert report["operations"] > 30 and len(report["crash_points"]) == report["operations"]
+    return report
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="forks a child per crash point")
+def test_every_crash_point_leaves_no_run_or_one_that_resumes_bit_identically(tmp_path):
+    report = crash_report(tmp_path)
     points = report["crash_points"]
-    assert report["operations"] > 30 and len(points) == report["operations"]
     wrong = {at: point for at, point in points.items() if not point["same"]}
     assert wrong == {}
     # both outcomes occur: a kill while the run is built leaves none
@@ -35,15 +42,8 @@ def test_every_crash_point_leaves_no_run_or_one_that_resumes_bit_identically(tmp
 @pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="forks a child per crash point")
 def test_a_comparison_killed_at_any_file_operation_is_finished_by_the_same_command(tmp_path):
-    result = subprocess.run(
-        [sys.executable, str(HERE / "crash_points.py"), str(tmp_path), "compare"],
-        cwd=HERE.parents[1], capture_output=True, text=True,
-        env={**os.environ, "PYTHONPATH": str(HERE.parents[1])},
-    )
-    assert result.returncode == 0, result.stderr
-    report = json.loads(result.stdout)
+    report = crash_report(tmp_path, "compare")
     points = report["crash_points"]
-    assert report["operations"] > 30 and len(points) == report["operations"]
     assert {at: point for at, point in points.items() if not point["same"]} == {}
     assert report["leftovers"] == []
 

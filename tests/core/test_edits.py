@@ -8,7 +8,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from frogs import short_frog
+from frogs import replayed_run
 
 from frog_addon.cli import main as cli
 from frog_addon.evolve.run import EvolutionRun, RunFolderError, read_run_folder
@@ -25,11 +25,7 @@ SETTINGS = RunSettings(mode="muscle", generations=2, n_hidden=2, subpop_size=4,
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory):
     """A run one generation into two, replayed."""
-    run = EvolutionRun.create(tmp_path_factory.mktemp("edits") / "run", short_frog(steps=5),
-                              SETTINGS, nthread=1)
-    run.run(max_generations=1)
-    run.replay_best()
-    return run.folder
+    return replayed_run(tmp_path_factory.mktemp("edits") / "run", SETTINGS, generations=1)
 
 
 def copied(folder: Path, tmp_path: Path) -> Path:
