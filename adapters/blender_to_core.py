@@ -150,12 +150,7 @@ def owning_body(obj):
     nearest body among its parents."""
     if obj.frog.body is not None:
         return obj.frog.body
-    parent = obj.parent
-    while parent is not None:
-        if parent.frog.role == "BODY":
-            return parent
-        parent = parent.parent
-    return None
+    return parent_body(obj)
 
 
 def read_body(obj, scale) -> Body:
