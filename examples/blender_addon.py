@@ -1,6 +1,6 @@
 """Give an example script the add-on's operators (`bpy.ops.frog.*`), and the
-steps both Blender examples share: `run(main)`, `new_file(argv, default_out)`,
-`validate_or_exit()`, `evolve(...)`.
+steps the Blender examples share: `run(main)`, `new_file(argv, default_out)`,
+`validate_or_exit()`, `evolve(...)`, `bake_and_render(blend, video)`.
 
 In a Blender that has the Frog Jump extension installed and enabled, the
 operators are there already and this does nothing. Otherwise (the bpy module
@@ -91,3 +91,18 @@ def evolve(scene, name, generations, hidden_units):
     blend = Path(bpy.data.filepath)
     shutil.rmtree(blend.parent / f"{blend.stem}_frog_runs" / name, ignore_errors=True)
     bpy.ops.frog.evolve_start(name=name)
+
+
+def bake_and_render(blend, video):
+    """Bake the best frog into keyframes (the run's end baked it already;
+    baking again replaces the keys, never adds to them), render it on the
+    stage (floor, contact shadow, light marker, 1280x720 at 60 fps) as
+    `video` beside the .blend, with FROG_EXAMPLE_QUICK=1 a few small PNG
+    frames in frames/ instead, and save the .blend."""
+    bpy.ops.frog.bake()
+    if QUICK:
+        bpy.ops.frog.render_animation(filepath=str(blend.parent / "frames"), output="PNG",
+                                      resolution_x=320, resolution_y=180, frame_step=15)
+    else:
+        bpy.ops.frog.render_animation(filepath=str(blend.parent / video), output="VIDEO")
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))

@@ -31,7 +31,7 @@ import bpy
 import mathutils
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # Blender does not add it
-from blender_addon import QUICK, evolve, new_file, run, validate_or_exit  # noqa: E402
+from blender_addon import bake_and_render, evolve, new_file, run, validate_or_exit  # noqa: E402
 
 MARGIN_DEG = 10.0  # how far each muscle's via-insertion angle stays from 0 and 180 degrees
 LEVER_M = 0.08  # via point and insertion this far from the hinge
@@ -119,13 +119,7 @@ def main(argv):
     blend = out / "hopper.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     evolve(scene, "hopper", generations=5, hidden_units=8)
-    bpy.ops.frog.bake()
-    if QUICK:
-        bpy.ops.frog.render_animation(filepath=str(out / "frames"), output="PNG",
-                                      resolution_x=320, resolution_y=180, frame_step=15)
-    else:
-        bpy.ops.frog.render_animation(filepath=str(out / "hop"), output="VIDEO")
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    bake_and_render(blend, "hop")
     print(f"import_hopper: outputs in {out}")
 
 

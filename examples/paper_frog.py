@@ -17,7 +17,7 @@ from pathlib import Path
 import bpy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # Blender does not add it
-from blender_addon import QUICK, evolve, new_file, run, validate_or_exit  # noqa: E402
+from blender_addon import bake_and_render, evolve, new_file, run, validate_or_exit  # noqa: E402
 
 
 def main(argv):
@@ -41,17 +41,9 @@ def main(argv):
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     evolve(scene, "paper_frog", generations=5, hidden_units=20)
 
-    # 5. Bake the best frog into keyframes (the run's end baked it already;
-    #    baking again replaces the keys, never adds to them).
-    bpy.ops.frog.bake()
-
-    # 6. Render on the stage: floor, contact shadow, light marker, 1280x720 at 60 fps.
-    if QUICK:
-        bpy.ops.frog.render_animation(filepath=str(out / "frames"), output="PNG",
-                                      resolution_x=320, resolution_y=180, frame_step=15)
-    else:
-        bpy.ops.frog.render_animation(filepath=str(out / "jump"), output="VIDEO")
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    # 5. Bake the best frog into keyframes and render it on the stage (floor,
+    #    contact shadow, light marker, 1280x720 at 60 fps): the video `jump`.
+    bake_and_render(blend, "jump")
     print(f"paper_frog: outputs in {out}")
 
 
