@@ -1,8 +1,9 @@
 """What every optimizer shares, none of it about the frog: the ask/tell/state
 interface (`Optimizer`), the generation ask() hands out (`Generation`) and the
-report tell() returns (`GenerationReport`), ESP 3.0's and CoSyNE's stagnation
-test (`PhaseStagnation`), and the exact JSON state helpers (the random
-generator's state, infinities as null, the arrays' shapes checked).
+report tell() returns (`GenerationReport`), the settings' common start and
+checks (`OptimizerSettings`, `check_settings`), the told costs checked
+(`checked_costs`) and ESP 3.0's and CoSyNE's stagnation test
+(`PhaseStagnation`); the exact JSON form of a state is `state`'s.
 
     optimizer = Esp(settings, seed=1)           # or Cosyne, Cmaes: an Optimizer
     generation = optimizer.ask()                # Generation: .genomes (N, H, L)
@@ -13,16 +14,13 @@ generator's state, infinities as null, the arrays' shapes checked).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol
+from dataclasses import asdict, dataclass
+from typing import ClassVar, Protocol, Self
 
 import numpy as np
 
-# Bit generators a saved state may name; anything else is refused rather than
-# looked up by name in numpy.
-_BIT_GENERATORS = {
-    name: getattr(np.random, name) for name in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
-}
+from ..model.json_records import dataclass_from_json
+from .state import finite_or_none, float_or_inf
 
 
 @dataclass(frozen=True)
@@ -54,6 +52,74 @@ class GenerationReport:
     """Burst mutation rebuilt the subpopulations after this generation."""
 
 
+@dataclass(frozen=True)
+class OptimizerSettings:
+    """What every optimizer's settings start with: the shape of the networks
+    it hands out as neuron genomes (H, L), and their exact JSON form."""
+
+    n_subpopulations: int
+    """Hidden neurons, the rows H of a network's genome (for ESP, one
+    subpopulation each)."""
+    genome_length: int
+    """Weights per hidden neuron, L (controller.NetworkShape.genome_length)."""
+
+    json_name: ClassVar[str] = "optimizer settings"
+    """What a JSON problem calls these settings ("ESP settings.subpop_size: ...")."""
+
+    def __post_init__(self):
+        check_settings(self, positive_integers=("n_subpopulations", "genome_length"))
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict) -> Self:
+        return dataclass_from_json(cls, data, cls.json_name)
+
+
+def check_settings(
+    settings,
+    positive_integers=(),
+    at_least: dict[str, int] | None = None,
+    probabilities=(),
+    positive=(),
+    choices: dict[str, tuple] | None = None,
+) -> None:
+    """ValueError naming the first field of `settings` out of its range, in
+    this order: the positive integers, the integers `at_least` their minimum,
+    the probabilities in [0, 1], the numbers > 0, the `choices`."""
+    what = type(settings).__name__
+    for name in positive_integers:
+        value = getattr(settings, name)
+        if int(value) != value or value < 1:
+            raise ValueError(f"{what}.{name} must be a positive integer, got {value!r}")
+    for name, least in (at_least or {}).items():
+        value = getattr(settings, name)
+        if value < least:
+            raise ValueError(f"{what}.{name} must be at least {least}, got {value}")
+    for name in probabilities:
+        value = getattr(settings, name)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"{what}.{name} must be in [0, 1], got {value}")
+    for name in positive:
+        value = getattr(settings, name)
+        if not value > 0:
+            raise ValueError(f"{what}.{name} must be > 0, got {value}")
+    for name, options in (choices or {}).items():
+        value = getattr(settings, name)
+        if value not in options:
+            raise ValueError(f"{what}.{name} must be one of {options}, got {value!r}")
+
+
+def checked_costs(costs, n: int) -> np.ndarray:
+    """The costs told for n networks as float64 (n,), NaN made +inf (the worst);
+    ValueError unless there is one per network."""
+    costs = np.asarray(costs, dtype=np.float64).reshape(-1)
+    if costs.shape != (n,):
+        raise ValueError(f"tell() needs one cost per network, {n}, got {costs.size}")
+    return np.where(np.isnan(costs), math.inf, costs)
+
+
 def generation_report(
     number: int,
     evaluations: int,
@@ -74,18 +140,6 @@ def generation_report(
         improved=improved,
         burst_mutation=burst_mutation,
     )
-
-
-def check_state_arrays(what: str, arrays: dict, expected: dict[str, list[tuple]]) -> None:
-    """ValueError unless each named array is there with one of its allowed shapes."""
-    for name, shapes in expected.items():
-        if name not in arrays:
-            raise ValueError(f"{what} state lacks the array {name!r}")
-        if tuple(np.shape(arrays[name])) not in shapes:
-            raise ValueError(
-                f"{what} state array {name!r} has shape {np.shape(arrays[name])}, "
-                f"want {' or '.join(map(str, shapes))}"
-            )
 
 
 class PhaseStagnation:
@@ -130,42 +184,3 @@ class Optimizer(Protocol):
     def tell(self, costs) -> GenerationReport: ...
 
     def state_dict(self) -> tuple[dict, dict[str, np.ndarray]]: ...
-
-
-def finite_or_none(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
-
-
-def float_or_inf(value) -> float:
-    return math.inf if value is None else float(value)
-
-
-def json_rng_state(state: dict) -> dict:
-    """bit_generator.state with numpy scalars and arrays made JSON-able."""
-
-    def plain(value):
-        if isinstance(value, dict):
-            return {key: plain(item) for key, item in value.items()}
-        if isinstance(value, np.ndarray):
-            return {"__ndarray__": value.tolist(), "dtype": str(value.dtype)}
-        if isinstance(value, np.integer):
-            return int(value)
-        return value
-
-    return plain(state)
-
-
-def rng_from_state(state: dict) -> np.random.Generator:
-    def restore(value):
-        if isinstance(value, dict):
-            if "__ndarray__" in value:
-                return np.array(value["__ndarray__"], dtype=value["dtype"])
-            return {key: restore(item) for key, item in value.items()}
-        return value
-
-    name = state.get("bit_generator")
-    if name not in _BIT_GENERATORS:
-        raise ValueError(f"the state names an unknown bit generator {name!r}")
-    bit_generator = _BIT_GENERATORS[name]()
-    bit_generator.state = restore(state)
-    return np.random.Generator(bit_generator)

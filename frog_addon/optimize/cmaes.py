@@ -34,18 +34,18 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import cma
 import numpy as np
 
-from ..model.json_records import dataclass_from_json
+from . import state
 from .base import (
     Generation,
     GenerationReport,
-    check_state_arrays,
-    finite_or_none,
-    float_or_inf,
+    OptimizerSettings,
+    check_settings,
+    checked_costs,
     generation_report,
 )
 
@@ -54,30 +54,25 @@ STATE_VERSION = 1
 
 
 @dataclass(frozen=True)
-class CmaesSettings:
-    """CMA-ES's parameters (pycma's defaults but for the start)."""
+class CmaesSettings(OptimizerSettings):
+    """CMA-ES's parameters after the network's shape (pycma's defaults but
+    for the start)."""
 
-    n_subpopulations: int
-    """Hidden neurons (rows of a network's genome), as EspSettings."""
-    genome_length: int
-    """Weights per hidden neuron (controller.NetworkShape.genome_length)."""
     initial_sigma: float = 1.0
     """pycma's initial step size; the mean starts at 0."""
     population_size: int = 0
     """Networks per generation; 0 for pycma's default 4 + floor(3 ln n)."""
 
+    json_name = "CMA-ES settings"
+
     def __post_init__(self):
-        for name in ("n_subpopulations", "genome_length"):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise ValueError(f"CmaesSettings.{name} must be a positive integer, got {value!r}")
+        super().__post_init__()
         if int(self.population_size) != self.population_size or self.population_size < 0:
             raise ValueError(
                 "CmaesSettings.population_size must be 0 (pycma's default) or a positive "
                 f"integer, got {self.population_size!r}"
             )
-        if not self.initial_sigma > 0:
-            raise ValueError(f"CmaesSettings.initial_sigma must be > 0, got {self.initial_sigma}")
+        check_settings(self, positive=("initial_sigma",))
 
     @property
     def dimension(self) -> int:
@@ -86,13 +81,6 @@ class CmaesSettings:
     @property
     def networks_per_generation(self) -> int:
         return self.population_size or 4 + int(3 * math.log(self.dimension))
-
-    def to_json(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, data: dict) -> CmaesSettings:
-        return dataclass_from_json(cls, data, "CMA-ES settings")
 
 
 class Cmaes:
@@ -148,10 +136,7 @@ class Cmaes:
         if self._pending is None:
             raise RuntimeError("Cmaes.tell() without a pending ask()")
         n = self._pending.shape[0]
-        costs = np.asarray(costs, dtype=np.float64).reshape(-1)
-        if costs.shape != (n,):
-            raise ValueError(f"tell() needs one cost per network, {n}, got {costs.size}")
-        costs = np.where(np.isnan(costs), math.inf, costs)
+        costs = checked_costs(costs, n)
         finite = costs[np.isfinite(costs)]
         worst = float(finite.max()) + 1.0 if finite.size else 1.0
         self._strategy.tell(
@@ -176,13 +161,10 @@ class Cmaes:
     def state_dict(self) -> tuple[dict, dict[str, np.ndarray]]:
         """(JSON-able metadata, arrays): the seed and every generation's costs."""
         s = self.settings
-        meta = {
-            "format": STATE_FORMAT,
-            "version": STATE_VERSION,
-            "settings": s.to_json(),
+        meta = state.header(STATE_FORMAT, STATE_VERSION, s) | {
             "seed": self.seed,
             "generation": self.generation,
-            "best_fitness": finite_or_none(self.best_fitness),
+            "best_fitness": state.finite_or_none(self.best_fitness),
             "pending": self._pending is not None,
             "pycma_version": cma.__version__,
         }
@@ -197,19 +179,14 @@ class Cmaes:
     @classmethod
     def from_state_dict(cls, meta: dict, arrays: dict) -> Cmaes:
         """Replay a saved run through pycma; ValueError names what is wrong."""
-        if meta.get("format") != STATE_FORMAT:
-            raise ValueError(
-                f"not a CMA-ES state (format {meta.get('format')!r}, want {STATE_FORMAT!r})"
-            )
-        if meta.get("version") != STATE_VERSION:
-            raise ValueError(f"CMA-ES state version {meta.get('version')!r} is not {STATE_VERSION}")
+        state.check_header(meta, "CMA-ES", STATE_FORMAT, (STATE_VERSION,))
         settings = CmaesSettings.from_json(meta["settings"])
         expected = {
             "costs": [(int(meta["generation"]), settings.networks_per_generation)],
             "best_genome": [(settings.n_subpopulations, settings.genome_length)],
             "mean": [(settings.dimension,)],
         }
-        check_state_arrays("CMA-ES", arrays, expected)
+        state.check_arrays("CMA-ES", arrays, expected)
         cmaes = cls(settings, seed=int(meta["seed"]))
         for costs in np.asarray(arrays["costs"], dtype=np.float64):
             cmaes.ask()
@@ -220,7 +197,7 @@ class Cmaes:
                 f"replay to the same search state with pycma {cma.__version__}; resume it "
                 "with the pycma version it was saved with"
             )
-        cmaes.best_fitness = float_or_inf(meta["best_fitness"])
+        cmaes.best_fitness = state.float_or_inf(meta["best_fitness"])
         cmaes.best_genome = np.array(arrays["best_genome"], dtype=np.float64)
         if meta["pending"]:
             cmaes.ask()

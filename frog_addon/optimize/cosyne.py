@@ -45,21 +45,19 @@ Sharp edges:
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.json_records import dataclass_from_json
+from . import state
 from .base import (
     Generation,
     GenerationReport,
+    OptimizerSettings,
     PhaseStagnation,
-    check_state_arrays,
-    finite_or_none,
-    float_or_inf,
+    check_settings,
+    checked_costs,
     generation_report,
-    json_rng_state,
-    rng_from_state,
 )
 from .variation import bounded_cauchy, one_point_crossover
 
@@ -69,13 +67,10 @@ CROSSOVERS = ("none", "one-point")
 
 
 @dataclass(frozen=True)
-class CosyneSettings:
-    """CoSyNE's parameters; defaults are CoSyNE 1.1's (its main.cpp)."""
+class CosyneSettings(OptimizerSettings):
+    """CoSyNE's parameters after the network's shape; defaults are CoSyNE
+    1.1's (its main.cpp)."""
 
-    n_subpopulations: int
-    """Hidden neurons (rows of a network's genome), as EspSettings."""
-    genome_length: int
-    """Weights per hidden neuron (controller.NetworkShape.genome_length)."""
     population_size: int = 40
     """Networks kept after each selection, m (CoSyNE 1.1: 40)."""
     mutation_probability: float = 0.8
@@ -93,32 +88,18 @@ class CosyneSettings:
     crossover: str = "none"
     """"none": children copy their parents' neurons (CoSyNE 1.1's default), or "one-point"."""
 
+    json_name = "CoSyNE settings"
+
     def __post_init__(self):
-        for name in (
-            "n_subpopulations",
-            "genome_length",
-            "population_size",
-            "stagnation_generations",
-        ):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise ValueError(f"CosyneSettings.{name} must be a positive integer, got {value!r}")
-        if self.population_size < 4:
-            raise ValueError(
-                f"CosyneSettings.population_size must be at least 4, got {self.population_size}"
-            )
-        if not 0.0 <= self.mutation_probability <= 1.0:
-            raise ValueError(
-                "CosyneSettings.mutation_probability must be in [0, 1], "
-                f"got {self.mutation_probability}"
-            )
-        for name in ("mutation_scale", "init_weight_range", "burst_scale", "cauchy_limit"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"CosyneSettings.{name} must be > 0, got {getattr(self, name)}")
-        if self.crossover not in CROSSOVERS:
-            raise ValueError(
-                f"CosyneSettings.crossover must be one of {CROSSOVERS}, got {self.crossover!r}"
-            )
+        super().__post_init__()
+        check_settings(
+            self,
+            positive_integers=("population_size", "stagnation_generations"),
+            at_least={"population_size": 4},
+            probabilities=("mutation_probability",),
+            positive=("mutation_scale", "init_weight_range", "burst_scale", "cauchy_limit"),
+            choices={"crossover": CROSSOVERS},
+        )
         if self.crossover == "one-point" and self.genome_length < 2:
             raise ValueError(
                 "CosyneSettings: one-point crossover needs genomes of 2 weights or more"
@@ -133,13 +114,6 @@ class CosyneSettings:
     def networks_per_generation(self) -> int:
         """Networks per generation after the first (which has population_size)."""
         return self.population_size + 2 * self.n_elite
-
-    def to_json(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, data: dict) -> CosyneSettings:
-        return dataclass_from_json(cls, data, "CoSyNE settings")
 
 
 class Cosyne:
@@ -188,10 +162,7 @@ class Cosyne:
             raise RuntimeError("Cosyne.tell() without a pending ask()")
         s = self.settings
         n = self.population.shape[0]
-        costs = np.asarray(costs, dtype=np.float64).reshape(-1)
-        if costs.shape != (n,):
-            raise ValueError(f"tell() needs one cost per network, {n}, got {costs.size}")
-        costs = np.where(np.isnan(costs), math.inf, costs)
+        costs = checked_costs(costs, n)
         best = int(np.argmin(costs))
         improved = bool(costs[best] < self.best_fitness)
         if improved:
@@ -237,17 +208,15 @@ class Cosyne:
     # -- state --------------------------------------------------------------
 
     def state_dict(self) -> tuple[dict, dict[str, np.ndarray]]:
-        """The complete state: (JSON-able metadata, arrays for np.savez)."""
-        meta = {
-            "format": STATE_FORMAT,
-            "version": STATE_VERSION,
-            "settings": self.settings.to_json(),
+        """The complete state, (JSON-able metadata, arrays for np.savez): the
+        population, which rows are fresh, the best network."""
+        meta = state.header(STATE_FORMAT, STATE_VERSION, self.settings) | {
             "generation": self.generation,
             "evaluations": self.evaluations,
             "burst_mutations": self.burst_mutations,
-            "best_fitness": finite_or_none(self.best_fitness),
+            "best_fitness": state.finite_or_none(self.best_fitness),
             "phase": self.phase.to_json(),
-            "rng_state": json_rng_state(self.rng.bit_generator.state),
+            "rng_state": state.rng_to_json(self.rng),
             "pending": self._pending,
         }
         arrays = {
@@ -260,12 +229,7 @@ class Cosyne:
     @classmethod
     def from_state_dict(cls, meta: dict, arrays: dict) -> Cosyne:
         """Rebuild a Cosyne saved with state_dict(); raises ValueError naming what is wrong."""
-        if meta.get("format") != STATE_FORMAT:
-            raise ValueError(
-                f"not a CoSyNE state (format {meta.get('format')!r}, want {STATE_FORMAT!r})"
-            )
-        if meta.get("version") != STATE_VERSION:
-            raise ValueError(f"CoSyNE state version {meta.get('version')!r} is not {STATE_VERSION}")
+        state.check_header(meta, "CoSyNE", STATE_FORMAT, (STATE_VERSION,))
         s = CosyneSettings.from_json(meta["settings"])
         cosyne = cls(s, seed=0)
         rows = sorted({s.population_size, s.networks_per_generation})
@@ -274,7 +238,7 @@ class Cosyne:
             "fresh": [(n,) for n in rows],
             "best_genome": [(s.n_subpopulations, s.genome_length)],
         }
-        check_state_arrays("CoSyNE", arrays, expected)
+        state.check_arrays("CoSyNE", arrays, expected)
         if len(arrays["fresh"]) != len(arrays["population"]):
             raise ValueError("CoSyNE state: 'fresh' and 'population' differ in rows")
         cosyne.population = np.array(arrays["population"], dtype=np.float64)
@@ -283,8 +247,8 @@ class Cosyne:
         cosyne.generation = int(meta["generation"])
         cosyne.evaluations = int(meta["evaluations"])
         cosyne.burst_mutations = int(meta["burst_mutations"])
-        cosyne.best_fitness = float_or_inf(meta["best_fitness"])
+        cosyne.best_fitness = state.float_or_inf(meta["best_fitness"])
         cosyne.phase.load_json(meta["phase"])
-        cosyne.rng = rng_from_state(meta["rng_state"])
+        cosyne.rng = state.rng_from_json(meta["rng_state"])
         cosyne._pending = bool(meta["pending"])
         return cosyne

@@ -58,17 +58,8 @@ import math
 
 import numpy as np
 
-from .base import (
-    Generation,
-    GenerationReport,
-    PhaseStagnation,
-    check_state_arrays,
-    finite_or_none,
-    float_or_inf,
-    generation_report,
-    json_rng_state,
-    rng_from_state,
-)
+from . import state
+from .base import Generation, GenerationReport, PhaseStagnation, checked_costs, generation_report
 from .esp_settings import EspSettings
 from .variation import bounded_cauchy, one_point_crossover, uniform_crossover
 
@@ -185,7 +176,7 @@ class Esp:
             raise RuntimeError("Esp.tell() without a pending ask()")
         s = self.settings
         indices = self._pending
-        costs = self._checked_costs(costs, indices.shape[0])
+        costs = checked_costs(costs, indices.shape[0])
 
         self.neuron_fitness = self._neuron_fitness(indices, costs)
         best = int(np.argmin(costs))
@@ -224,17 +215,11 @@ class Esp:
         self._pending = None
         return report
 
-    def _checked_costs(self, costs, n: int) -> np.ndarray:
-        costs = np.asarray(costs, dtype=np.float64).reshape(-1)
-        if costs.shape != (n,):
-            raise ValueError(f"tell() needs one cost per network, {n}, got {costs.size}")
-        return np.where(np.isnan(costs), math.inf, costs)
-
     def _tell_lesion_test(self, costs) -> GenerationReport:
         """The lesion test's costs: remove the unit whose loss costs least, or
         add one; then burst mutation (EspSettings.lesion_test)."""
         networks = self.lesioned_networks(self.lesion_network)
-        costs = self._checked_costs(costs, networks.shape[0])
+        costs = checked_costs(costs, networks.shape[0])
         best = int(np.argmin(costs))
         improved = bool(costs[best] < self.best_fitness)
         if improved:  # a network evaluated like any other: it may be the best yet
@@ -359,18 +344,17 @@ class Esp:
     # -- state --------------------------------------------------------------
 
     def state_dict(self) -> tuple[dict, dict[str, np.ndarray]]:
-        """The complete state: (JSON-able metadata, arrays for np.savez)."""
-        meta = {
-            "format": STATE_FORMAT,
-            "version": STATE_VERSION,
-            "settings": self.settings.to_json(),
+        """The complete state, (JSON-able metadata, arrays for np.savez): the
+        subpopulations and the neurons' fitness, the best network, the pending
+        generation, the lesion test's record."""
+        meta = state.header(STATE_FORMAT, STATE_VERSION, self.settings) | {
             "generation": self.generation,
             "evaluations": self.evaluations,
             "stagnant_generations": self.stagnant_generations,
             "burst_mutations": self.burst_mutations,
-            "best_fitness": finite_or_none(self.best_fitness),
+            "best_fitness": state.finite_or_none(self.best_fitness),
             "phase": self.phase.to_json(),
-            "rng_state": json_rng_state(self.rng.bit_generator.state),
+            "rng_state": state.rng_to_json(self.rng),
             "pending": self._pending is not None,
         }
         arrays = {
@@ -383,8 +367,8 @@ class Esp:
             arrays["pending_neuron_indices"] = self._pending.copy()
         if self.settings.lesion_test:
             meta["lesion"] = {
-                "phase_best_fitness": finite_or_none(self.phase_best_fitness),
-                "previous_phase_best": finite_or_none(self.previous_phase_best),
+                "phase_best_fitness": state.finite_or_none(self.phase_best_fitness),
+                "previous_phase_best": state.finite_or_none(self.previous_phase_best),
                 "pending": self._pending_lesion,
                 "added": self.subpopulations_added,
                 "removed": self.subpopulations_removed,
@@ -399,14 +383,7 @@ class Esp:
     @classmethod
     def from_state_dict(cls, meta: dict, arrays: dict) -> Esp:
         """Rebuild an Esp saved with state_dict(); raises ValueError naming what is wrong."""
-        if meta.get("format") != STATE_FORMAT:
-            raise ValueError(
-                f"not an ESP state (format {meta.get('format')!r}, want {STATE_FORMAT!r})"
-            )
-        if meta.get("version") not in READABLE_VERSIONS:
-            raise ValueError(
-                f"ESP state version {meta.get('version')!r} is not one of {READABLE_VERSIONS}"
-            )
+        state.check_header(meta, "ESP", STATE_FORMAT, READABLE_VERSIONS, article="an")
         settings = EspSettings.from_json(meta["settings"])
         esp = cls(settings, seed=0)
         s = settings
@@ -443,7 +420,7 @@ class Esp:
                 expected["lesion_network"] = [(h, length)]
             if "burst_centre" in arrays:  # rows for the units it had (not those added since)
                 expected["burst_centre"] = [(rows, length) for rows in range(h + 1)]
-        check_state_arrays("ESP", arrays, expected)
+        state.check_arrays("ESP", arrays, expected)
         esp.subpopulations = np.array(arrays["subpopulations"], dtype=np.float64)
         esp.best_genome = np.array(arrays["best_genome"], dtype=np.float64)
         esp.best_neuron_indices = np.array(arrays["best_neuron_indices"], dtype=np.int64)
@@ -454,12 +431,12 @@ class Esp:
         esp.evaluations = int(meta["evaluations"])
         esp.stagnant_generations = int(meta["stagnant_generations"])
         esp.burst_mutations = int(meta["burst_mutations"])
-        esp.best_fitness = float_or_inf(meta["best_fitness"])
+        esp.best_fitness = state.float_or_inf(meta["best_fitness"])
         if "phase" in meta:  # version 2
             esp.phase.load_json(meta["phase"])
         if lesion is not None:
-            esp.phase_best_fitness = float_or_inf(lesion["phase_best_fitness"])
-            esp.previous_phase_best = float_or_inf(lesion["previous_phase_best"])
+            esp.phase_best_fitness = state.float_or_inf(lesion["phase_best_fitness"])
+            esp.previous_phase_best = state.float_or_inf(lesion["previous_phase_best"])
             esp._pending_lesion = bool(lesion["pending"])
             esp.subpopulations_added = int(lesion["added"])
             esp.subpopulations_removed = int(lesion["removed"])
@@ -468,7 +445,7 @@ class Esp:
                 esp.lesion_network = np.array(arrays["lesion_network"], dtype=np.float64)
             if "burst_centre" in arrays:
                 esp._centre = np.array(arrays["burst_centre"], dtype=np.float64)
-        esp.rng = rng_from_state(meta["rng_state"])
+        esp.rng = state.rng_from_json(meta["rng_state"])
         return esp
 
 

@@ -7,9 +7,9 @@ further options, and the checks that refuse what ESP cannot run.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
-from ..model.json_records import dataclass_from_json
+from .base import OptimizerSettings, check_settings
 
 CROSSOVERS = ("uniform", "one-point")
 
@@ -19,16 +19,13 @@ MIN_SUBPOP_SIZE = 4
 
 
 @dataclass(frozen=True)
-class EspSettings:
-    """ESP's parameters; defaults are the paper's Table 2 and ESP 3.0. The
-    defaults and bounds of every other settings class and of every user
-    interface (RunSettings, CompareSettings, the CLI, the Blender properties)
-    come from here."""
+class EspSettings(OptimizerSettings):
+    """ESP's parameters after the network's shape (OptimizerSettings: one
+    subpopulation per hidden neuron); defaults are the paper's Table 2 and
+    ESP 3.0. The defaults and bounds of every other settings class and of
+    every user interface (RunSettings, CompareSettings, the CLI, the Blender
+    properties) come from here."""
 
-    n_subpopulations: int
-    """One per hidden neuron."""
-    genome_length: int
-    """Weights per neuron (controller.NetworkShape.genome_length)."""
     subpop_size: int = 10
     """Neurons per subpopulation (Table 2: 10)."""
     trials_per_neuron: int = 10
@@ -80,29 +77,18 @@ class EspSettings:
     neuron genome, NetworkShape.n_inputs, so that the weights from hidden unit
     j are at network_inputs + j (controller.py's layout)."""
 
+    json_name = "ESP settings"
+
     def __post_init__(self):
-        positive_ints = ("n_subpopulations", "genome_length", "trials_per_neuron")
-        for name in positive_ints + ("subpop_size", "stagnation_generations"):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise ValueError(f"EspSettings.{name} must be a positive integer, got {value!r}")
-        if self.subpop_size < MIN_SUBPOP_SIZE:
-            raise ValueError(
-                f"EspSettings.subpop_size must be at least {MIN_SUBPOP_SIZE}, "
-                f"got {self.subpop_size}"
-            )
-        if not 0.0 <= self.mutation_probability <= 1.0:
-            raise ValueError(
-                "EspSettings.mutation_probability must be in [0, 1], "
-                f"got {self.mutation_probability}"
-            )
-        for name in ("init_weight_range", "mutation_scale", "burst_scale", "cauchy_limit"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"EspSettings.{name} must be > 0, got {getattr(self, name)}")
-        if self.crossover not in CROSSOVERS:
-            raise ValueError(
-                f"EspSettings.crossover must be one of {CROSSOVERS}, got {self.crossover!r}"
-            )
+        super().__post_init__()
+        check_settings(
+            self,
+            positive_integers=("trials_per_neuron", "subpop_size", "stagnation_generations"),
+            at_least={"subpop_size": MIN_SUBPOP_SIZE},
+            probabilities=("mutation_probability",),
+            positive=("init_weight_range", "mutation_scale", "burst_scale", "cauchy_limit"),
+            choices={"crossover": CROSSOVERS},
+        )
         if self.genome_length < 2 and self.crossover == "one-point":
             raise ValueError("EspSettings: one-point crossover needs genomes of 2 weights or more")
         if int(self.network_inputs) != self.network_inputs or self.network_inputs < 0:
@@ -153,10 +139,3 @@ class EspSettings:
     def n_elite(self) -> int:
         """The top quarter of a subpopulation: kept, and the parents."""
         return max(1, self.subpop_size // 4)
-
-    def to_json(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, data: dict) -> EspSettings:
-        return dataclass_from_json(cls, data, "ESP settings")
