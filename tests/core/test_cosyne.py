@@ -23,12 +23,20 @@ def test_the_first_generation_is_the_initial_population_unpermuted():
     np.testing.assert_array_equal(cosyne.ask().genomes, population)
 
 
-def test_survivors_are_the_best_rows_children_copy_elite_neurons_and_the_elite_is_unmutated():
-    s = CosyneSettings(3, 4, mutation_probability=0.0)
-    cosyne = Cosyne(s, seed=2)
+def first_generation_told(settings, seed):
+    """A Cosyne that has been told its first generation's costs, that
+    generation and its costs."""
+    cosyne = Cosyne(settings, seed=seed)
     generation = cosyne.ask()
     costs = costs_of(generation)
     cosyne.tell(costs)
+    return cosyne, generation, costs
+
+
+def test_survivors_are_the_best_rows_children_copy_elite_neurons_and_the_elite_is_unmutated():
+    cosyne, generation, costs = first_generation_told(
+        CosyneSettings(3, 4, mutation_probability=0.0), seed=2
+    )
     order = np.argsort(costs, kind="stable")
     assert cosyne.population.shape == (60, 3, 4)
     np.testing.assert_array_equal(cosyne.population[:40], generation.genomes[order[:40]])
@@ -40,11 +48,9 @@ def test_survivors_are_the_best_rows_children_copy_elite_neurons_and_the_elite_i
 
 
 def test_mutation_touches_weights_below_the_elite_with_its_probability():
-    s = CosyneSettings(4, 6, mutation_probability=0.5)
-    cosyne = Cosyne(s, seed=3)
-    generation = cosyne.ask()
-    costs = costs_of(generation)
-    cosyne.tell(costs)
+    cosyne, generation, costs = first_generation_told(
+        CosyneSettings(4, 6, mutation_probability=0.5), seed=3
+    )
     survivors = generation.genomes[np.argsort(costs, kind="stable")[:40]]
     changed = cosyne.population[:40] != survivors
     assert not changed[:10].any()

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from saved_states import roundtrip
 
 from frog_addon.optimize.esp import Esp, EspSettings
 from frog_addon.optimize.variation import bounded_cauchy, uniform_crossover
@@ -455,19 +456,6 @@ def structured_costs(genomes):
     return base + 1e-3 * ((np.abs(genomes).sum(axis=(1, 2)) * 1000.0) % 1.0)
 
 
-def state_roundtrip(esp):
-    import io
-    import json
-
-    meta, arrays = esp.state_dict()
-    text = json.dumps(meta, allow_nan=False)
-    buffer = io.BytesIO()
-    np.savez(buffer, **arrays)
-    buffer.seek(0)
-    with np.load(buffer, allow_pickle=False) as loaded:
-        return Esp.from_state_dict(json.loads(text), dict(loaded))
-
-
 def test_a_run_with_the_lesion_test_resumed_anywhere_equals_an_uninterrupted_one():
     s = lesion_settings(children_join=True, stagnation_in_phase=True, crossover="one-point")
     generations = 60
@@ -478,10 +466,10 @@ def test_a_run_with_the_lesion_test_resumed_anywhere_equals_an_uninterrupted_one
     sizes = set()
     esp, resumed, lesion_saves = Esp(s, seed=33), [], 0
     for _ in range(generations):
-        esp = state_roundtrip(esp)  # before ask
+        esp = roundtrip(esp)  # before ask
         generation = esp.ask()
         lesion_saves += generation.neuron_indices is None
-        esp = state_roundtrip(esp)  # between ask and tell
+        esp = roundtrip(esp)  # between ask and tell
         np.testing.assert_array_equal(esp.pending.genomes, generation.genomes)
         sizes.add(generation.genomes.shape[1])
         resumed.append(esp.tell(structured_costs(esp.pending.genomes)))

@@ -1,11 +1,9 @@
 """What every algorithm behind ESP's ask/tell interface must do: ESP (Table 2
 and ESP 3.0's choices), CoSyNE and CMA-ES."""
 
-import io
-import json
-
 import numpy as np
 import pytest
+from saved_states import roundtrip
 
 from frog_addon.optimize.cmaes import Cmaes, CmaesSettings
 from frog_addon.optimize.cosyne import Cosyne, CosyneSettings
@@ -29,17 +27,6 @@ def sphere_costs(generation):
 
 def run(optimizer, generations):
     return [optimizer.tell(sphere_costs(optimizer.ask())) for _ in range(generations)]
-
-
-def roundtrip(optimizer):
-    """Through JSON text and an .npz file, as a checkpoint does."""
-    meta, arrays = optimizer.state_dict()
-    text = json.dumps(meta, allow_nan=False)
-    buffer = io.BytesIO()
-    np.savez(buffer, **arrays)
-    buffer.seek(0)
-    with np.load(buffer, allow_pickle=False) as loaded:
-        return type(optimizer).from_state_dict(json.loads(text), dict(loaded))
 
 
 @pytest.fixture(params=sorted(FACTORIES))
