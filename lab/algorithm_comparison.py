@@ -86,6 +86,16 @@ def summary_line(algorithm: str, runs: list) -> str:
     )
 
 
+def write_table(table: list[dict], columns, out: Path) -> None:
+    """The rows as out/table.csv, the folder made if missing."""
+    out.mkdir(parents=True, exist_ok=True)
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(table)
+    files.write_text(out / "table.csv", text.getvalue())
+
+
 def plot(curves: dict, path: Path) -> None:
     """curves: {algorithm: [(episodes (G,), best so far (G,)) per seed]}."""
     pyplot = import_pyplot()
@@ -162,12 +172,7 @@ def main(argv: list[str] | None = None) -> int:
         print("error: no finished run in the reports given; run compare first", file=sys.stderr)
         return 2
 
-    arguments.out.mkdir(parents=True, exist_ok=True)
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=COLUMNS, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(table)
-    files.write_text(arguments.out / "table.csv", text.getvalue())
+    write_table(table, COLUMNS, arguments.out)
     plot(curves, arguments.out / "fitness_curves.png")
 
     print("| algorithm | runs | final fitness (m), mean ± sd | jumps, mean | "

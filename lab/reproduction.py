@@ -27,8 +27,6 @@ row says so instead of a number.
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import statistics
 import sys
 from pathlib import Path
@@ -43,9 +41,8 @@ from frog_addon.experiment.statistics import (
     mann_whitney_exact,
     median_difference_batch,
 )
-from frog_addon.model import files
 from frog_addon.sim.metrics import GAIT_JUMPS
-from lab.algorithm_comparison import GAIT_FITNESS_M, episodes_to
+from lab.algorithm_comparison import GAIT_FITNESS_M, episodes_to, write_table
 
 COLUMNS = (
     "algorithm", "mode", "seed", "generations", "episodes", "cumulative_distance_m",
@@ -171,12 +168,7 @@ def main(argv: list[str] | None = None) -> int:
         print("error: no finished run in the reports given; run compare first", file=sys.stderr)
         return 2
 
-    arguments.out.mkdir(parents=True, exist_ok=True)
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=COLUMNS, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(table)
-    files.write_text(arguments.out / "table.csv", text.getvalue())
+    write_table(table, COLUMNS, arguments.out)
 
     print(f"| algorithm | mode | runs | final fitness (m), median | mean ± sd | forward (m), "
           f"mean | jumps, mean | the gait (>= {GAIT_JUMPS} jumps) | episodes to the gait's "
