@@ -118,17 +118,17 @@ ALGORITHMS = {
 }
 
 # Mean evaluations to a generalising solution, double pole without velocities,
-# as quoted in issue 16 from Gomez, Schmidhuber & Miikkulainen (2008), JMLR 9,
-# "Accelerated neural evolution through cooperatively coevolved synapses"
-# (its table of the non-Markov task; the paper's text was not reachable here
-# to confirm the figures or the fitness they were obtained with).
+# from Gomez, Schmidhuber & Miikkulainen (2008), JMLR 9, "Accelerated neural
+# evolution through cooperatively coevolved synapses" (its table of the
+# non-Markov task), quoted at second hand: the paper's text was not reachable
+# here to confirm the figures or the fitness they were obtained with.
 PUBLISHED = {
     "esp": "7,374",
     "esp-paper": "7,374 (ESP)",
     "cosyne": "1,249",
     "cmaes": "3,521",
 }
-PUBLISHED_SOURCE = "Gomez, Schmidhuber & Miikkulainen 2008, JMLR 9 (as quoted in issue 16)"
+PUBLISHED_SOURCE = "Gomez, Schmidhuber & Miikkulainen 2008, JMLR 9 (quoted at second hand)"
 
 # What a run yields: the episodes it submits next, each numbered by the run
 # (0, 1, ... in the order it submits them) as (number, (genomes (P, H, L),
