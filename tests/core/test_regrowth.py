@@ -5,8 +5,8 @@ adapters/, panels/, properties/ and the add-on's __init__.py).
   recorded count: the list only shrinks (a module split below the limit must
   leave it, so no entry outlives its reason).
 - The product repeats itself in no more file pairs than DUPLICATE_PAIRS: a
-  pure-Python count of identical runs of DUPLICATE_LINES lines (below), so that
-  it runs wherever the tests do. (The `duplicates` tool some machines have also
+  pure-Python count of identical runs of DUPLICATE_LINES lines, imports left
+  out (below), so that it runs wherever the tests do. (The `duplicates` tool some machines have also
   pairs lines alike but for names; it is no package CI can install.)
 - An import stands at a module's top, except a heavy optional library's, which
   is loaded in one named helper (HEAVY_HELPERS) or at the top of its door
@@ -56,15 +56,28 @@ def test_no_product_module_is_over_the_limit_or_grows_past_its_record():
 
 
 # --- repetition: the file pairs that share a run of DUPLICATE_LINES identical
-# lines (stripped; blank and comment lines left out). A run found in more than
-# TOO_COMMON places is an idiom, not a copy.
+# lines (stripped; blank and comment lines and import statements left out:
+# sibling modules' sorted imports coincide without being copies). A run found
+# in more than TOO_COMMON places is an idiom, not a copy.
 DUPLICATE_LINES = 6
 TOO_COMMON = 8
-DUPLICATE_PAIRS = 8
+DUPLICATE_PAIRS = 1
+
+
+def import_lines(source: str) -> set[int]:
+    """The numbers (from 1) of the lines that import statements span."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    return {line for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+            for line in range(node.lineno, node.end_lineno + 1)}
 
 
 def kept_lines(source: str) -> list[str]:
-    lines = (line.strip() for line in source.splitlines())
+    imports = import_lines(source)
+    lines = (line.strip() for number, line in enumerate(source.splitlines(), 1)
+             if number not in imports)
     return [line for line in lines if line and not line.startswith("#")]
 
 
@@ -99,6 +112,8 @@ def test_the_repetition_count_finds_what_it_looks_for():
     assert duplicate_pairs({"a.py": run + "y = 1\n" + run}) == {("a.py", "a.py")}
     assert duplicate_pairs({"a.py": "x = 1\n" * 20}) == set()
     assert duplicate_pairs({f"{i}.py": run for i in range(TOO_COMMON + 1)}) == set()
+    imports = "".join(f"import m{i}\n" for i in range(DUPLICATE_LINES))
+    assert duplicate_pairs({"a.py": imports + "x = 1\n", "b.py": imports + "y = 2\n"}) == set()
 
 
 # --- imports: at a module's top, where a reader looks for what a module needs.
