@@ -1,8 +1,8 @@
 """What every optimizer shares, none of it about the frog: the ask/tell/state
 interface (`Optimizer`), the generation ask() hands out (`Generation`) and the
 report tell() returns (`GenerationReport`), the settings' common start and
-checks (`OptimizerSettings`, `check_settings`), the told costs checked
-(`checked_costs`) and ESP 3.0's and CoSyNE's stagnation test
+checks (`OptimizerSettings`, `check_settings`), the told costs checked and
+counted (`checked_costs`, `Tally`) and ESP 3.0's and CoSyNE's stagnation test
 (`PhaseStagnation`); the exact JSON form of a state is `state`'s.
 
     optimizer = Esp(settings, seed=1)           # or Cosyne, Cmaes: an Optimizer
@@ -120,26 +120,31 @@ def checked_costs(costs, n: int) -> np.ndarray:
     return np.where(np.isnan(costs), math.inf, costs)
 
 
-def generation_report(
-    number: int,
-    evaluations: int,
-    costs: np.ndarray,
-    best_so_far: float,
-    improved: bool,
-    burst_mutation: bool,
-) -> GenerationReport:
-    """The report of a told generation whose costs (NaN already +inf) are given."""
-    finite = costs[np.isfinite(costs)]
-    return GenerationReport(
-        number=number,
-        evaluations=evaluations,
-        best_fitness=float(costs.min()),
-        mean_fitness=float(finite.mean()) if finite.size else math.nan,
-        n_worst=int(costs.size - finite.size),
-        best_fitness_so_far=best_so_far,
-        improved=improved,
-        burst_mutation=burst_mutation,
-    )
+class Tally:
+    """The counts every optimizer keeps, advanced once per told generation:
+    the generation's number, the networks evaluated, the best cost seen."""
+
+    generation: int
+    evaluations: int
+    best_fitness: float
+
+    def _count_told(self, costs: np.ndarray, improved: bool, burst: bool) -> GenerationReport:
+        """Count a told generation's networks (costs, NaN already +inf) and go
+        on to the next generation; the told one's report."""
+        self.evaluations += costs.size
+        finite = costs[np.isfinite(costs)]
+        report = GenerationReport(
+            number=self.generation,
+            evaluations=self.evaluations,
+            best_fitness=float(costs.min()),
+            mean_fitness=float(finite.mean()) if finite.size else math.nan,
+            n_worst=int(costs.size - finite.size),
+            best_fitness_so_far=self.best_fitness,
+            improved=improved,
+            burst_mutation=burst,
+        )
+        self.generation += 1
+        return report
 
 
 class PhaseStagnation:

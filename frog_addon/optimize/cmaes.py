@@ -44,9 +44,9 @@ from .base import (
     Generation,
     GenerationReport,
     OptimizerSettings,
+    Tally,
     check_settings,
     checked_costs,
-    generation_report,
 )
 
 STATE_FORMAT = "frog_addon.cmaes"  # algorithms.CMAES_STATE_FORMAT
@@ -83,7 +83,7 @@ class CmaesSettings(OptimizerSettings):
         return self.population_size or 4 + int(3 * math.log(self.dimension))
 
 
-class Cmaes:
+class Cmaes(Tally):
     """pycma's CMA-ES with the ask/tell interface of esp.Esp (see module docstring)."""
 
     def __init__(self, settings: CmaesSettings, seed: int = 0):
@@ -148,13 +148,8 @@ class Cmaes:
             self.best_fitness = float(costs[best])
             self.best_genome = self.pending.genomes[best].copy()
         self.costs.append(costs.copy())
-        self.evaluations += n
-        report = generation_report(
-            self.generation, self.evaluations, costs, self.best_fitness, improved, False
-        )
-        self.generation += 1
         self._pending = None
-        return report
+        return self._count_told(costs, improved, False)
 
     # -- state --------------------------------------------------------------
 

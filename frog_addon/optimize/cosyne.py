@@ -55,9 +55,9 @@ from .base import (
     GenerationReport,
     OptimizerSettings,
     PhaseStagnation,
+    Tally,
     check_settings,
     checked_costs,
-    generation_report,
 )
 from .variation import bounded_cauchy, one_point_crossover
 
@@ -116,7 +116,7 @@ class CosyneSettings(OptimizerSettings):
         return self.population_size + 2 * self.n_elite
 
 
-class Cosyne:
+class Cosyne(Tally):
     """CoSyNE's whole state and the ask/tell loop (see module docstring)."""
 
     def __init__(self, settings: CosyneSettings, seed: int | np.random.Generator | None = None):
@@ -176,13 +176,8 @@ class Cosyne:
             self.burst_mutations += 1
         else:
             self._breed(np.argsort(costs, kind="stable"))
-        self.evaluations += n
-        report = generation_report(
-            self.generation, self.evaluations, costs, self.best_fitness, improved, burst
-        )
-        self.generation += 1
         self._pending = False
-        return report
+        return self._count_told(costs, improved, burst)
 
     def _breed(self, order: np.ndarray) -> None:
         """Keep the best population_size rows, append the elite's children, mutate."""

@@ -59,7 +59,7 @@ import math
 import numpy as np
 
 from . import state
-from .base import Generation, GenerationReport, PhaseStagnation, checked_costs, generation_report
+from .base import Generation, GenerationReport, PhaseStagnation, Tally, checked_costs
 from .esp_settings import EspSettings
 from .variation import bounded_cauchy, one_point_crossover, uniform_crossover
 
@@ -76,7 +76,7 @@ LESION_THRESHOLD = 0.8
 NEW_CONNECTION_WEIGHT = 1.0
 
 
-class Esp:
+class Esp(Tally):
     """ESP's whole state and the ask/tell loop (see module docstring)."""
 
     def __init__(self, settings: EspSettings, seed: int | np.random.Generator | None = None):
@@ -207,13 +207,8 @@ class Esp:
         else:
             self.subpopulations = np.stack([self._recombine(i) for i in range(self.n_hidden)])
 
-        self.evaluations += costs.size
-        report = generation_report(
-            self.generation, self.evaluations, costs, self.best_fitness, improved, burst
-        )
-        self.generation += 1
         self._pending = None
-        return report
+        return self._count_told(costs, improved, burst)
 
     def _tell_lesion_test(self, costs) -> GenerationReport:
         """The lesion test's costs: remove the unit whose loss costs least, or
@@ -238,12 +233,7 @@ class Esp:
         self.burst_mutations += 1
         self.lesion_network = None
         self._pending_lesion = False
-        self.evaluations += costs.size
-        report = generation_report(
-            self.generation, self.evaluations, costs, self.best_fitness, improved, True
-        )
-        self.generation += 1
-        return report
+        return self._count_told(costs, improved, True)
 
     def _new_phase(self) -> None:
         self.phase_best_fitness = math.inf
