@@ -5,7 +5,26 @@ import importlib.util
 
 import bpy
 
+from ..properties.evolution import used_by
 from .authoring import FrogPanel, wrapped_label
+
+# The evolution settings the panel lists, in order.
+LISTED_SETTINGS = ("generations", "subpop_size", "trials_per_neuron", "hidden_units", "stagnation",
+                   "seed", "threads", "preview_every")
+
+
+def shown_settings(evolution) -> tuple[str, ...]:
+    """The settings listed for the chosen algorithm: not another algorithm's
+    (CoSyNE and CMA-ES use none of ESP's subpopulations, trials and burst)."""
+    return tuple(name for name in LISTED_SETTINGS if used_by(evolution, name))
+
+
+def hidden_note(evolution) -> str | None:
+    """The line that says why some settings are not listed, or None."""
+    if len(shown_settings(evolution)) == len(LISTED_SETTINGS):
+        return None
+    label = evolution.bl_rna.properties["algorithm"].enum_items[evolution.algorithm].name
+    return f"{label} uses its own settings; ESP's do not apply"
 
 
 @functools.cache
@@ -40,9 +59,11 @@ class FROG_PT_evolution(FrogPanel, bpy.types.Panel):
         if evolution.backend == "warp" and not warp_installed():
             layout.label(text="MuJoCo Warp is not installed in Blender's Python", icon="ERROR")
         column = layout.column(align=True)
-        for name in ("generations", "subpop_size", "trials_per_neuron", "hidden_units",
-                     "stagnation", "seed", "threads", "preview_every"):
+        for name in shown_settings(evolution):
             column.prop(evolution, name)
+        note = hidden_note(evolution)
+        if note is not None:
+            wrapped_label(layout, context, note)
         column.prop(evolution, "fps_mode", text="FPS")
         running = progress.state == "running"
         if running:

@@ -3,69 +3,48 @@ the live progress of a run (``WindowManager.frog_progress``: not saved, it
 belongs to this session of Blender)."""
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 
-from ..frog_addon.evolve.run_settings import RunSettings
-from .from_schema import int_property
+from ..frog_addon.evolve.run_settings import RunSettings, SessionSettings
+from ..frog_addon.model.schema import setting_of
+from .from_schema import enum_property, int_property
+from .registration import pointer_registration
 
-# The core's defaults (the paper's Table 2) and bounds, so that the UI offers
-# only what the engine accepts.
-DEFAULTS = RunSettings()
+# The RunSettings field of each of the panel's properties that has one.
+RUN_FIELDS = {"algorithm": "algorithm", "generations": "generations",
+              "subpop_size": "subpop_size", "trials_per_neuron": "trials_per_neuron",
+              "hidden_units": "n_hidden", "stagnation": "stagnation_generations", "seed": "seed"}
+
+
+def used_by(evolution, name: str) -> bool:
+    """Whether the chosen algorithm uses the setting `name` of `evolution`
+    (FrogEvolutionSettings): its record's `algorithm`, where it has one, is the
+    chosen one (ESP's subpopulations, trials and burst are ESP's only)."""
+    field = RUN_FIELDS.get(name)
+    return field is None or setting_of(RunSettings, field).algorithm in ("", evolution.algorithm)
 
 
 class FrogEvolutionSettings(bpy.types.PropertyGroup):
-    """ESP's settings; the defaults are the paper's Table 2."""
+    """A run's settings (RunSettings: the defaults are the paper's Table 2)
+    and this session's (SessionSettings), each derived from its field."""
 
-    algorithm: EnumProperty(
-        name="Algorithm",
-        items=(
-            ("esp", "ESP", "Enforced SubPopulations, the paper's method (the settings below)"),
-            ("cosyne", "CoSyNE", "Cooperative Synapse NeuroEvolution (Gomez et al. 2008),"
-             " with its published settings; the ESP settings below do not apply"),
-            ("cmaes", "CMA-ES", "CMA-ES from pycma (bundled with the extension), with its"
-             " default settings: the black-box baseline; the ESP settings below do not apply"),
-        ),
-        default=DEFAULTS.algorithm,
-        description="Evolution algorithm",
-    )
-    backend: EnumProperty(
-        name="Simulate On",
-        items=(
-            ("local", "CPU", "This computer's cores (MuJoCo): the same seed gives the same bits"),
-            ("warp", "GPU (MuJoCo Warp)", "An NVIDIA GPU through MuJoCo Warp, float32: close to"
-             " the CPU's fitnesses, not equal. Needs warp-lang and mujoco-warp importable in"
-             " Blender's Python, which the extension does not bundle (docs/engine.md)"),
-        ),
-        default="local",
-        description="Where the networks are simulated",
-    )
+    algorithm: enum_property(RunSettings, "algorithm")
+    # the command line's Ray cluster is no choice here (docs/ray.md)
+    backend: enum_property(SessionSettings, "backend", only=("local", "warp"))
     generations: int_property(RunSettings, "generations")
     subpop_size: int_property(RunSettings, "subpop_size")
     trials_per_neuron: int_property(RunSettings, "trials_per_neuron")
     hidden_units: int_property(RunSettings, "n_hidden")
     stagnation: int_property(RunSettings, "stagnation_generations")
     seed: int_property(RunSettings, "seed")
-    threads: IntProperty(name="Threads", default=0, soft_min=0,
-                         description="Simulation threads; 0 = all cores (never changes results)")
-    preview_every: IntProperty(
-        name="Preview Every", default=10, soft_min=0,
-        description="Replay and bake the best frog so far every this many generations"
-        " (0: only at the end)",
-    )
+    threads: int_property(SessionSettings, "threads")
+    preview_every: int_property(SessionSettings, "preview_every")
     run_folder: StringProperty(
         name="Run Folder", subtype="DIR_PATH", default="",
         description="Folder of the last run (next to the .blend, or in the extension's user"
         " folder for an unsaved file)",
     )
-    fps_mode: EnumProperty(
-        name="Frame Rate",
-        items=(
-            ("SET_60", "Set Scene to 60 fps", "One key per control step (1/60 s)"),
-            ("RESAMPLE", "Keep Scene's fps", "Resample the motion to the scene's frame rate"),
-        ),
-        default="SET_60",
-        description="How baked frames map to the scene's frames",
-    )
+    fps_mode: enum_property(SessionSettings, "fps_mode")
 
 
 class FrogProgress(bpy.types.PropertyGroup):
@@ -96,14 +75,5 @@ class FrogProgress(bpy.types.PropertyGroup):
 
 classes = (FrogEvolutionSettings, FrogProgress)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-    bpy.types.WindowManager.frog_progress = bpy.props.PointerProperty(type=FrogProgress)
-
-
-def unregister():
-    del bpy.types.WindowManager.frog_progress
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = pointer_registration(
+    classes, "WindowManager", "frog_progress", lambda: bpy.props.PointerProperty(type=FrogProgress))

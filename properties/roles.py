@@ -31,13 +31,13 @@ from bpy.props import (
     BoolProperty,
     CollectionProperty,
     EnumProperty,
-    FloatProperty,
     IntProperty,
     PointerProperty,
 )
 
-from ..frog_addon.model.spec import Body, HingeJoint, VirtualMuscle
-from .from_schema import float_property, unset_is_zero_property
+from ..frog_addon.model.spec import Body, HingeJoint, VirtualMuscle, WrapCylinder
+from .from_schema import angle_property, float_property, unset_is_zero_property
+from .registration import pointer_registration
 
 ROLE_ITEMS = (
     ("NONE", "None", "Not part of the frog"),
@@ -119,7 +119,7 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
         description="Give the mass directly; otherwise it is volume times density",
     )
     # used with Set Mass; the core's None is Set Mass off
-    mass: float_property(Body, "mass_kg", default=0.1, unit="MASS", precision=4)
+    mass: float_property(Body, "mass_kg", unit="MASS", precision=4)
     density: float_property(Body, "density_kg_m3", precision=1)
     welded_to: PointerProperty(
         name="Welded To", type=bpy.types.Object, poll=_is_body,
@@ -132,12 +132,9 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
                                 description="The body the hinge turns")
     axis: EnumProperty(name="Axis", items=AXIS_ITEMS, default="Z",
                        description="Which of the empty's local axes is the hinge axis")
-    range_min: FloatProperty(name="Minimum", subtype="ANGLE", default=-1.0,
-                             description="Smallest joint angle, from the modelled pose")
-    range_max: FloatProperty(name="Maximum", subtype="ANGLE", default=1.0,
-                             description="Largest joint angle, from the modelled pose")
-    initial_angle: FloatProperty(name="Initial Angle", subtype="ANGLE", default=0.0,
-                                 description="Joint angle at the start of an episode")
+    range_min: angle_property(HingeJoint, "range_rad", end=0)
+    range_max: angle_property(HingeJoint, "range_rad", end=1)
+    initial_angle: angle_property(HingeJoint, "initial_angle_rad")
     stiffness: float_property(HingeJoint, "stiffness_nm_per_rad", precision=4)
     damping: float_property(HingeJoint, "damping_nms_per_rad", precision=4)
     servo_torque: unset_is_zero_property(
@@ -149,14 +146,13 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
                        description="Which side of the frog the element is on")
     action: EnumProperty(name="Action", items=ACTION_ITEMS, default="AGONIST",
                          description="Agonist or antagonist, for colouring")
-    # a new muscle starts with the paper's K, B and U (the core's field has no default)
-    elastic_k: float_property(VirtualMuscle, "elastic_k_per_m", default=20.0, precision=3)
-    viscous_b: float_property(VirtualMuscle, "viscous_b_s_per_m", default=1.0, precision=3)
-    max_force: float_property(VirtualMuscle, "max_force_n", default=20.0, precision=2)
-    natural_length: FloatProperty(
-        name="L", default=0.0, soft_min=0.0, unit="LENGTH", precision=4,
-        description="Natural length L; 0 = the path's length in the initial pose",
-    )
+    # a new muscle starts with the paper's K, B and U (their records' start)
+    elastic_k: float_property(VirtualMuscle, "elastic_k_per_m", precision=3)
+    viscous_b: float_property(VirtualMuscle, "viscous_b_s_per_m", precision=3)
+    max_force: float_property(VirtualMuscle, "max_force_n", precision=2)
+    natural_length: unset_is_zero_property(
+        VirtualMuscle, "natural_length_m", "the path's length in the initial pose",
+        unit="LENGTH", precision=4)
     max_pull: unset_is_zero_property(VirtualMuscle, "max_pull_n", "2 U", precision=2)
     tendon_stiffness: float_property(VirtualMuscle, "tendon_stiffness_n_per_m", precision=2)
     tendon_damping: float_property(VirtualMuscle, "tendon_damping_ns_per_m", precision=3)
@@ -166,20 +162,10 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
     # --- wrap
     joint: PointerProperty(name="Joint", type=bpy.types.Object, poll=_is_joint,
                            description="The joint on whose axis the cylinder lies")
-    wrap_radius: FloatProperty(name="Radius", default=0.005, soft_min=1e-6, unit="LENGTH",
-                               precision=4, description="The wrapping cylinder's radius")
+    wrap_radius: float_property(WrapCylinder, "radius_m", unit="LENGTH", precision=4)
 
 
 classes = (FrogMusclePoint, FrogMuscleWrap, FrogObjectProperties)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-    bpy.types.Object.frog = PointerProperty(type=FrogObjectProperties)
-
-
-def unregister():
-    del bpy.types.Object.frog
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = pointer_registration(
+    classes, "Object", "frog", lambda: PointerProperty(type=FrogObjectProperties))

@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 
 from ..model.files import make_parent_folder, write_text
-from ..model.spec import CONTROL_MODES
 from .main import (
     EXIT_USER_ERROR,
     UserError,
@@ -56,9 +55,8 @@ def add_subcommands(commands) -> None:
         description="Sweep every hinge (or --joint) over its range in MuJoCo and write each"
         " crossing muscle's moment arm, length, maximum isometric pull and torque.",
     )
-    add_model_arguments(parser)
-    parser.add_argument("--mode", choices=CONTROL_MODES,
-                        help="control mode (default: the model's); skeleton adds servo caps")
+    add_model_arguments(parser, mode=True,
+                        mode_note="the model's when left out; skeleton adds servo caps")
     parser.add_argument("--joint", action="append", help="only this joint (repeatable)")
     parser.add_argument("--plot", type=path_argument, help="the figure to write (.png)")
     parser.add_argument("--csv", type=path_argument, help="the table to write (.csv)")

@@ -20,14 +20,25 @@ from __future__ import annotations
 
 import sys
 
-from ..model.schema import option_help, setting_of
-from ..optimize.algorithms import ALGORITHMS
-from .main import UserError, path_argument, progress_bar
+from ..evolve.run_settings import SessionSettings
+from ..experiment.settings import (
+    ESP_FIELDS,
+    MODES,
+    CompareError,
+    CompareSettings,
+    command_line,
+)
+from ..model.schema import setting_of
+from .evolve import (
+    add_backend_arguments,
+    backend_from_arguments,
+    check_session_options,
+    refuse_esp_options,
+)
+from .main import UserError, add_setting_argument, path_argument, progress_bar
 
 
 def add_subcommands(commands) -> None:
-    from ..experiment.settings import MODES, CompareSettings
-
     defaults = CompareSettings()
     parser = commands.add_parser(
         "compare",
@@ -37,47 +48,26 @@ def add_subcommands(commands) -> None:
         "Rerunning the same command resumes unfinished runs.",
     )
     parser.add_argument("--out", type=path_argument, required=True, help="the report folder")
-    parser.add_argument("--seeds", type=int, default=len(defaults.seeds), help="seeds 1..N")
+    seeds = setting_of(CompareSettings, "seeds")
+    parser.add_argument(seeds.option, type=int, default=len(defaults.seeds),
+                        help=f"{seeds.help}: 1..N; default {len(defaults.seeds)}")
     parser.add_argument("--seed-list", help="comma-separated seeds, instead of --seeds")
-    parser.add_argument("--generations", type=int, default=defaults.generations,
-                        help=option_help(CompareSettings, "generations"))
-    parser.add_argument(
-        "--algorithm",
-        choices=ALGORITHMS,
-        default=defaults.algorithm,
-        help="evolution algorithm of every run (the ESP options are for esp)",
-    )
-    parser.add_argument(
-        "--mode",
-        action="append",
-        choices=MODES,
-        help="evolve only this control mode (repeatable; default: both, the paper's comparison)",
-    )
-    parser.add_argument("--hidden", type=int, default=defaults.n_hidden,
-                        help=option_help(CompareSettings, "n_hidden"))
+    for name in ("generations", "algorithm", "n_hidden"):
+        add_setting_argument(parser, CompareSettings, name)
+    add_setting_argument(parser, CompareSettings, "modes", unset=True, action="append",
+                         note="repeatable; left out: both")
     # ESP's options: None when left out, so that another algorithm can refuse them
-    parser.add_argument("--subpop-size", type=int, help=option_help(CompareSettings, "subpop_size"))
-    parser.add_argument("--trials", type=int,
-                        help=option_help(CompareSettings, "trials_per_neuron"))
-    parser.add_argument("--stagnation", type=int,
-                        help=option_help(CompareSettings, "stagnation_generations"))
-    parser.add_argument(
-        "--episode-steps", type=int, help=setting_of(CompareSettings, "episode_steps").help
-    )
+    for name in (*ESP_FIELDS, "episode_steps"):
+        add_setting_argument(parser, CompareSettings, name, unset=True)
     from ..sim.variants import PRESETS
 
-    parser.add_argument(
-        "--preset", choices=list(PRESETS), default=defaults.preset,
-        help="the model (default: paper, the shipped frog; paper-v1: the first model)",
-    )
-    parser.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
+    add_setting_argument(parser, CompareSettings, "preset", choices=list(PRESETS))
+    add_setting_argument(parser, SessionSettings, "threads")
     parser.add_argument(
         "--report-only",
         action="store_true",
         help="evolve nothing: write the report of the runs finished so far",
     )
-    from .evolve import add_backend_arguments
-
     add_backend_arguments(parser)
     parser.add_argument(
         "--runs-as-tasks",
@@ -145,8 +135,6 @@ def _seeds(arguments) -> tuple[int, ...]:
 
 def _esp_options(arguments) -> dict:
     """The CompareSettings fields of ESP's options, refused for another algorithm."""
-    from ..experiment.settings import CompareSettings
-    from .evolve import refuse_esp_options
 
     given = {"subpop_size": arguments.subpop_size, "trials_per_neuron": arguments.trials,
              "stagnation_generations": arguments.stagnation}
@@ -157,8 +145,6 @@ def _esp_options(arguments) -> dict:
 
 def _modes(arguments) -> tuple[str, ...]:
     """The modes in MODES' order (skeleton, muscle), each once."""
-    from ..experiment.settings import MODES
-
     if not arguments.mode:
         return MODES
     return tuple(mode for mode in MODES if mode in arguments.mode)
@@ -193,11 +179,8 @@ class _ComparisonBar:
 
 def _compare(arguments) -> int:
     from ..experiment.compare import Comparison
-    from ..experiment.settings import CompareError, CompareSettings, command_line
-    from .evolve import backend_from_arguments
 
-    if arguments.threads < 0:
-        raise UserError(f"--threads {arguments.threads}: give 0 (all cores) or more")
+    check_session_options(arguments)
     try:
         settings = CompareSettings(
             seeds=_seeds(arguments),

@@ -32,14 +32,17 @@ from ..evolve.run import (
     read_history,
     read_run_folder,
 )
+from ..evolve.run_settings import SessionSettings
+from ..experiment.settings import ESP_FIELDS
 from ..model import files
-from ..model.schema import option_help, settings_of
-from ..model.spec import CONTROL_MODES
-from ..optimize.algorithms import ALGORITHM_NAMES, ALGORITHMS
+from ..model.schema import default_of, setting_of, settings_of
+from ..model.spec import FrogSpec
+from ..optimize.algorithms import ALGORITHM_NAMES
 from .main import (
     EXIT_USER_ERROR,
     UserError,
     add_model_arguments,
+    add_setting_argument,
     path_argument,
     progress_bar,
     spec_from_arguments,
@@ -57,37 +60,17 @@ def add_subcommands(commands) -> None:
         description="Evolve a recurrent controller with ESP. Fitness: summed head-to-light "
         "distance, lower is better.",
     )
-    add_model_arguments(evolve)
-    evolve.add_argument("--mode", choices=CONTROL_MODES, help="control mode")
+    add_model_arguments(evolve, mode=True)
     evolve.add_argument("--out", type=path_argument, help="the run folder to create")
     evolve.add_argument(
         "--resume", type=path_argument, metavar="RUN", help="continue the run in RUN"
     )
-    defaults = RunSettings()
-    evolve.add_argument("--generations", type=int, help=option_help(RunSettings, "generations"))
-    evolve.add_argument("--seed", type=int, help=option_help(RunSettings, "seed"))
-    evolve.add_argument(
-        "--algorithm",
-        choices=ALGORITHMS,
-        help=f"evolution algorithm (default {defaults.algorithm}; the ESP options are for esp)",
-    )
-    evolve.add_argument("--hidden", type=int, help=option_help(RunSettings, "n_hidden"))
-    evolve.add_argument("--subpop-size", type=int, help=option_help(RunSettings, "subpop_size"))
-    evolve.add_argument("--trials", type=int, help=option_help(RunSettings, "trials_per_neuron"))
-    evolve.add_argument(
-        "--stagnation", type=int, help=option_help(RunSettings, "stagnation_generations")
-    )
-    evolve.add_argument(
-        "--lesion-test",
-        action="store_true",
-        help="ESP 3.0's adding and removing of hidden units (off in the paper's settings)",
-    )
-    evolve.add_argument(
-        "--asymmetric",
-        action="store_true",
-        help="drive each side on its own (default: the model's symmetric setting)",
-    )
-    evolve.add_argument("--threads", type=int, default=0, help="simulation threads (0: all cores)")
+    # left out (None): a new run's default, or a resumed run's own
+    for name in ("generations", "seed", "algorithm", "n_hidden", *ESP_FIELDS):
+        add_setting_argument(evolve, RunSettings, name, unset=True)
+    add_setting_argument(evolve, RunSettings, "lesion_test")
+    evolve.add_argument("--asymmetric", action="store_true", help=asymmetric_help())
+    add_setting_argument(evolve, SessionSettings, "threads")
     evolve.add_argument("--no-replay", action="store_true", help="skip the final replay")
     add_backend_arguments(evolve)
     evolve.set_defaults(handler=_evolve)
@@ -101,7 +84,7 @@ def add_subcommands(commands) -> None:
     )
     replay.add_argument("run", type=path_argument, help="the run folder or example run folder")
     replay.add_argument("--out", type=path_argument, help="where an example run's trajectory goes")
-    replay.add_argument("--threads", type=int, default=0, help=argparse.SUPPRESS)
+    add_setting_argument(replay, SessionSettings, "threads", help=argparse.SUPPRESS)
     replay.set_defaults(handler=_replay)
 
     example = commands.add_parser(
@@ -123,14 +106,7 @@ def add_subcommands(commands) -> None:
 
 def add_backend_arguments(parser) -> None:
     """--backend local|ray|warp and their options (also used by `compare`)."""
-    parser.add_argument(
-        "--backend",
-        choices=("local", "ray", "warp"),
-        default="local",
-        help="where the networks are simulated: this machine's cores (default), a Ray cluster "
-        "(docs/ray.md; never changes results) or a GPU with MuJoCo Warp (optional install: "
-        "make setup-gpu; float32, so not the CPU's bits: docs/engine.md)",
-    )
+    add_setting_argument(parser, SessionSettings, "backend")
     parser.add_argument(
         "--device",
         help="with --backend warp: the warp device, e.g. cuda:0 or cpu (default: the first "
@@ -211,12 +187,16 @@ def _warp_backend(device):
     return WarpBackend(device=device)
 
 
-# The options that set a run's RunSettings field, by field.
-SETTING_OPTIONS = {
-    "mode": "--mode",
-    "algorithm": "--algorithm",
-    **{name: info.option for name, info in settings_of(RunSettings).items() if info.option},
-}
+def asymmetric_help() -> str:
+    """--asymmetric's help: the symmetric setting's, which it turns off."""
+    info = setting_of(FrogSpec, "symmetric")
+    return f"turn off: {info.help} (left out: the model's, on by default)"
+
+
+# The options that set a run's RunSettings field, by field (their records'),
+# but the two flags (--asymmetric, --lesion-test), which _given_settings reads.
+SETTING_OPTIONS = {name: info.option for name, info in settings_of(RunSettings).items()
+                   if not isinstance(default_of(RunSettings, name), bool)}
 
 
 def _given_settings(arguments) -> dict:
@@ -233,18 +213,28 @@ def _given_settings(arguments) -> dict:
     return given
 
 
-def _settings_error(error: ValueError) -> UserError:
-    """A RunSettings/EspSettings refusal, naming the option to change."""
+def _settings_error(error: ValueError, options: dict = SETTING_OPTIONS) -> UserError:
+    """A RunSettings/EspSettings (or SessionSettings) refusal, naming the
+    option to change (`options`: the option of each field)."""
     text = str(error)
-    for name, option in SETTING_OPTIONS.items():
+    for name, option in options.items():
         if f".{name} " in text:
             return UserError(f"{option}: {text}; give another {option}")
     return UserError(text)
 
 
+def check_session_options(arguments) -> SessionSettings:
+    """The SessionSettings of --threads and --backend; UserError naming the
+    option its record refuses."""
+    try:
+        return SessionSettings(threads=arguments.threads, backend=arguments.backend)
+    except ValueError as error:
+        raise _settings_error(error, {name: info.option for name, info in
+                                      settings_of(SessionSettings).items()}) from None
+
+
 def _open_run(arguments) -> EvolutionRun:
-    if arguments.threads < 0:
-        raise UserError(f"--threads {arguments.threads}: give 0 (all cores) or more")
+    check_session_options(arguments)
     given = _given_settings(arguments)
     if arguments.resume is not None:
         if arguments.out is not None or arguments.preset or arguments.spec:
@@ -296,15 +286,12 @@ def _open_run(arguments) -> EvolutionRun:
     )
 
 
-ESP_OPTIONS = ("subpop_size", "trials_per_neuron", "stagnation_generations")
-
-
 def refuse_esp_options(algorithm: str, given: dict) -> None:
     """UserError when ESP's options are given for another algorithm, which
     would ignore them (its own defaults apply: docs/algorithms.md)."""
     if algorithm == "esp":
         return
-    named = [SETTING_OPTIONS[name] for name in ESP_OPTIONS if given.get(name) is not None]
+    named = [SETTING_OPTIONS[name] for name in ESP_FIELDS if given.get(name) is not None]
     if named:
         raise UserError(
             f"{', '.join(named)}: ESP's options, which --algorithm {algorithm} does not use "

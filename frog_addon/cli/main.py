@@ -25,7 +25,8 @@ from pathlib import Path
 
 from ..model.files import FileFormatError
 from ..model.messages import problem_lines, shortened
-from ..model.spec import CONTROL_MODES, SpecFormatError, load_spec, save_spec
+from ..model.schema import choice_ids, choices_help, default_of, describe, option_help, setting_of
+from ..model.spec import FrogSpec, SpecFormatError, load_spec, save_spec
 from ..model.validation import ModelError, errors
 
 # Modules that add subcommands: each has add_subcommands(subparsers).
@@ -67,7 +68,31 @@ def spec_from_arguments(arguments):
     return spec
 
 
-def add_model_arguments(parser: argparse.ArgumentParser) -> None:
+def add_setting_argument(parser, cls, name: str, unset: bool = False, note: str = "", **extra):
+    """The option of `cls`'s setting `name` (its record's `option`): its help
+    the record's with the live default (and `note`), its choices the record's,
+    its default the field's, or None with `unset` (left out: the model's own,
+    a resumed run's, or refused for another algorithm)."""
+    info, default = setting_of(cls, name), default_of(cls, name)
+    if info.choices:
+        options = {"choices": choice_ids(cls, name), "help": choices_help(cls, name)}
+    elif isinstance(default, bool):
+        options = {"action": "store_true", "help": option_help(cls, name)}
+    elif isinstance(default, str):
+        options = {"help": option_help(cls, name)}
+    else:  # an integer, None where unset
+        options = {"type": int, "help": option_help(cls, name) if default is not None
+                   else describe(info, "unset").removesuffix("; default unset")}
+    if not unset and not isinstance(default, bool):
+        options["default"] = default
+    if note:
+        options["help"] += f"; {note}"
+    parser.add_argument(info.option, **{**options, **extra})
+
+
+def add_model_arguments(parser: argparse.ArgumentParser, mode: bool = False,
+                        mode_note: str = "the model's when left out") -> None:
+    """--preset or --spec, the model; with `mode`, --mode, its control mode."""
     from ..sim.variants import PRESETS
 
     parser.add_argument(
@@ -76,6 +101,8 @@ def add_model_arguments(parser: argparse.ArgumentParser) -> None:
         "docs/model.md)",
     )
     parser.add_argument("--spec", type=path_argument, help="a model saved as JSON")
+    if mode:
+        add_setting_argument(parser, FrogSpec, "control_mode", unset=True, note=mode_note)
 
 
 # A model with this many muscles takes seconds to check and export (about a
@@ -182,8 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
 
     export = commands.add_parser("export", help="write a model as MuJoCo MJCF")
-    add_model_arguments(export)
-    export.add_argument("--mode", choices=CONTROL_MODES, help="control mode")
+    add_model_arguments(export, mode=True)
     export.add_argument(
         "-o", "--output", type=path_argument, required=True, help="the .xml to write"
     )

@@ -6,12 +6,21 @@ running it can change."""
 
 from __future__ import annotations
 
+import shlex
 from dataclasses import asdict, dataclass, replace
 
 from ..evolve.run_settings import RunSettings
 from ..model.json_records import dataclass_from_json
-from ..model.schema import default_of, same_setting, setting, setting_of
-from ..model.spec import Environment
+from ..model.schema import (
+    choice_ids,
+    default_of,
+    integer_problem,
+    same_setting,
+    setting,
+    setting_of,
+    settings_of,
+)
+from ..model.spec import CONTROL_MODE_CHOICES, Environment
 
 MODES = ("skeleton", "muscle")
 
@@ -24,10 +33,11 @@ class CompareError(Exception):
 class CompareSettings:
     """What both modes are run with; the defaults are the paper's Table 2."""
 
-    seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
+    # low: each seed's smallest (the command line's --seeds N is 1..N)
+    seeds: tuple[int, ...] = setting(
+        (1, 2, 3, 4, 5), "Seeds", "The seeds each mode is evolved with", low=0, option="--seeds")
     generations: int = same_setting(RunSettings, "generations")
-    algorithm: str = RunSettings.algorithm
-    """Evolution algorithm of every run (optimize.algorithms.ALGORITHMS)."""
+    algorithm: str = same_setting(RunSettings, "algorithm")
     n_hidden: int = same_setting(RunSettings, "n_hidden")
     subpop_size: int = same_setting(RunSettings, "subpop_size")
     trials_per_neuron: int = same_setting(RunSettings, "trials_per_neuron")
@@ -35,9 +45,13 @@ class CompareSettings:
     episode_steps: int | None = setting(
         None, "Episode Steps", "Control steps per episode (unset: the model's, "
         f"{default_of(Environment, 'episode_steps')})", low=1, option="--episode-steps")
-    modes: tuple[str, ...] = MODES
-    preset: str = "paper"
-    """The model both modes evolve (a name in sim.variants.PRESETS)."""
+    modes: tuple[str, ...] = setting(
+        MODES, "Modes", "The control modes evolved, each once (the paper's comparison: both)",
+        choices=tuple(next(c for c in CONTROL_MODE_CHOICES if c[0] == mode) for mode in MODES),
+        option="--mode")
+    preset: str = setting(
+        "paper", "Preset", "The model both modes evolve (sim.variants.PRESETS): paper, the"
+        " shipped frog, or paper-v1, the first model", option="--preset")
 
     def __post_init__(self):
         from ..sim.variants import PRESETS
@@ -50,11 +64,14 @@ class CompareSettings:
             raise CompareError("give at least one seed")
         if len(set(self.seeds)) != len(self.seeds):
             raise CompareError(f"seeds repeat: {self.seeds}")
-        unknown = [mode for mode in self.modes if mode not in MODES]
-        if unknown or not self.modes:
-            raise CompareError(f"modes must be among {MODES}, got {self.modes}")
-        if self.episode_steps is not None and self.episode_steps < 1:
-            raise CompareError(f"episode_steps must be >= 1, got {self.episode_steps}")
+        problems = [integer_problem(CompareSettings, "seeds", seed) for seed in self.seeds]
+        if self.episode_steps is not None:
+            problems.append(integer_problem(CompareSettings, "episode_steps", self.episode_steps))
+        if any(problems):
+            raise CompareError(next(problem for problem in problems if problem))
+        known = choice_ids(CompareSettings, "modes")
+        if not self.modes or any(mode not in known for mode in self.modes):
+            raise CompareError(f"modes must be among {known}, got {self.modes}")
 
     def run_settings(self, mode: str, seed: int) -> RunSettings:
         try:
@@ -90,7 +107,9 @@ class CompareSettings:
         return dataclass_from_json(cls, document, "comparison settings")
 
 
-ESP_FIELDS = ("subpop_size", "trials_per_neuron", "stagnation_generations")
+# The options ESP alone uses (their records say so).
+ESP_FIELDS = tuple(name for name, info in settings_of(CompareSettings).items()
+                   if info.algorithm == "esp")
 
 
 def esp_options_ignored(settings):
@@ -104,30 +123,31 @@ def esp_options_ignored(settings):
 def command_line(folder, settings: CompareSettings, report_only: bool = False) -> str:
     """The command that makes (or resumes) this report, every option spelled out
     (--threads left out: it never changes results)."""
-    import shlex
+
+    def option(name):  # each setting's option is its field's record's
+        return setting_of(CompareSettings, name).option
+
+    def given(*names):
+        return [part for name in names for part in (option(name), str(getattr(settings, name)))]
 
     seeds = settings.seeds
     parts = (
-        ["--seeds", str(len(seeds))]
+        [option("seeds"), str(len(seeds))]
         if seeds == tuple(range(1, len(seeds) + 1))
         else ["--seed-list", ",".join(str(seed) for seed in seeds)]
     )
-    def given(*names):  # each setting's option (its field's record) and value
-        return [part for name in names for part in
-                (setting_of(CompareSettings, name).option, str(getattr(settings, name)))]
-
     parts += given("generations", "n_hidden")
     if settings.algorithm == "esp":  # the others refuse ESP's options
-        parts += given("subpop_size", "trials_per_neuron", "stagnation_generations")
-    if settings.algorithm != "esp":
-        parts += ["--algorithm", settings.algorithm]
+        parts += given(*ESP_FIELDS)
+    else:
+        parts += given("algorithm")
     if settings.episode_steps is not None:
         parts += given("episode_steps")
     if settings.preset != CompareSettings.preset:
-        parts += ["--preset", settings.preset]
+        parts += given("preset")
     if settings.modes != MODES:
         for mode in settings.modes:
-            parts += ["--mode", mode]
+            parts += [option("modes"), mode]
     if report_only:
         parts.append("--report-only")
     parts += ["--out", str(folder)]

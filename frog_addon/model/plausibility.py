@@ -9,7 +9,7 @@ import math
 
 from .problems import Problem
 from .schema import bounds, settings_of
-from .spec import Body, Environment, FrogSpec, HingeJoint, VirtualMuscle
+from .spec import Body, Environment, FrogSpec, HingeJoint, VirtualMuscle, WrapCylinder
 
 # Physically plausible (low, high) of every number, in the field's unit: wide
 # enough for any creature from an insect to a horse, narrow enough that MuJoCo
@@ -18,11 +18,10 @@ RANGES = {
     "coordinate_m": (-1e3, 1e3),
     "semi_axis_m": (1e-3, 10.0),
     "direction_norm": (1e-6, 1e6),
-    "angle_rad": (-2 * math.pi, 2 * math.pi),
-    "natural_length_m": (1e-4, 100.0),
-    "wrap_radius_m": (1e-4, 10.0),
     "physics_step_s": (1e-6, 0.1),
     # The settings' ranges are their fields' (model/schema.py).
+    "angle_rad": bounds(HingeJoint, "range_rad"),
+    "wrap_radius_m": bounds(WrapCylinder, "radius_m"),
     "mass_kg": bounds(Body, "mass_kg"),
     "density_kg_m3": bounds(Body, "density_kg_m3"),
     "servo_max_torque_nm": bounds(HingeJoint, "servo_max_torque_nm"),

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import re
 import typing
@@ -54,6 +55,20 @@ SERVO_LIMITS: tuple[str, ...] = typing.get_args(ServoLimit)
 SIDES: tuple[str, ...] = typing.get_args(Side)
 
 IDENTITY_QUAT: Quat = (1.0, 0.0, 0.0, 0.0)
+# A joint angle stays within a full turn either way.
+FULL_TURN_RAD = 2 * math.pi
+
+# The settings' choices: (identifier, label, help), the identifiers the Literals'.
+CONTROL_MODE_CHOICES = (
+    ("muscle", "Muscle", "The controller sets the activation of each virtual muscle"),
+    ("skeleton", "Skeleton", "The controller sets each joint's target angle directly"),
+)
+SERVO_LIMIT_CHOICES = (
+    ("constant", "Constant", "Each direction capped at the muscles' torque in the initial pose,"
+     " at any angle and speed"),
+    ("muscle-envelope", "Muscle Envelope", "Each direction limited as the muscles that pull"
+     " that way are: less torque the further they have shortened and the faster they shorten"),
+)
 
 
 @dataclass
@@ -71,7 +86,8 @@ class Body:
     semi_axes_m: Vec3
     position_m: Vec3
     quaternion: Quat = IDENTITY_QUAT
-    mass_kg: float | None = setting(None, "Mass", "The body's mass", "kg", low=1e-5, high=1e4)
+    mass_kg: float | None = setting(None, "Mass", "The body's mass", "kg", low=1e-5, high=1e4,
+                                    start=0.1)
     density_kg_m3: float = setting(
         1000.0, "Density", "Density used when no mass is set; water is 1000", "kg/m^3",
         low=1.0, high=1e5)
@@ -96,8 +112,12 @@ class HingeJoint:
     child: str
     anchor_m: Vec3
     axis: Vec3
-    range_rad: tuple[float, float]
-    initial_angle_rad: float = 0.0
+    range_rad: tuple[float, float] = setting(
+        dataclasses.MISSING, "Range", "The joint's smallest and largest angle, from the modelled"
+        " pose", "rad", low=-FULL_TURN_RAD, high=FULL_TURN_RAD, start=(-1.0, 1.0))
+    initial_angle_rad: float = setting(
+        0.0, "Initial Angle", "Joint angle at the start of an episode", "rad",
+        low=-FULL_TURN_RAD, high=FULL_TURN_RAD)
     stiffness_nm_per_rad: float = setting(
         0.0, "Stiffness", "Passive stiffness pulling the joint back to the modelled pose",
         "N m/rad", low=0.0, high=1e4)
@@ -123,7 +143,8 @@ class WrapCylinder:
     """
 
     joint: str
-    radius_m: float
+    radius_m: float = setting(dataclasses.MISSING, "Radius", "The wrapping cylinder's radius", "m",
+                              low=1e-4, high=10.0, start=0.005)
     side_point_m: Vec3
 
 
@@ -144,16 +165,18 @@ class VirtualMuscle:
     side: Side
     path: list[AttachmentPoint]
     # K, B and U have no default (a muscle states them); the records still
-    # give their label, help and range
+    # give their label, help, range and what a new muscle starts with
     elastic_k_per_m: float = setting(
         dataclasses.MISSING, "K", "Elastic coefficient K of F = Uz(1 - Kx - B dx/dt)", "1/m",
-        low=0.0, high=1e4)
+        low=0.0, high=1e4, start=20.0)
     viscous_b_s_per_m: float = setting(
         dataclasses.MISSING, "B", "Viscous coefficient B of F = Uz(1 - Kx - B dx/dt)", "s/m",
-        low=0.0, high=1e4)
+        low=0.0, high=1e4, start=1.0)
     max_force_n: float = setting(
-        dataclasses.MISSING, "U", "Maximum contraction force U", "N", low=1e-6, high=1e5)
-    natural_length_m: float | None = None
+        dataclasses.MISSING, "U", "Maximum contraction force U", "N", low=1e-6, high=1e5,
+        start=20.0)
+    natural_length_m: float | None = setting(
+        None, "L", "Natural length L of F = Uz(1 - Kx - B dx/dt)", "m", low=1e-4, high=100.0)
     max_pull_n: float | None = setting(
         None, "Maximum Pull", "Largest pull when stretched", "N", low=1e-6, high=1e6)
     tendon_stiffness_n_per_m: float = setting(
@@ -243,17 +266,23 @@ class FrogSpec:
     direction (docs/model.md, "Servos").
     """
 
-    name: str
+    name: str = setting(dataclasses.MISSING, "Name", "The model's name in exports", start="frog")
     bodies: list[Body]
     joints: list[HingeJoint]
     muscles: list[VirtualMuscle]
     light: LightSource | None
     eyes: list[Eye]
     head_body: str
-    control_mode: ControlMode = "muscle"
-    symmetric: bool = True
+    control_mode: ControlMode = setting(
+        "muscle", "Control", "How the evolved controller drives the frog",
+        choices=CONTROL_MODE_CHOICES, option="--mode")
+    symmetric: bool = setting(
+        True, "Symmetric", "One network output drives a left/right pair (the paper); off: each"
+        " side on its own", option="--asymmetric")
     environment: Environment = field(default_factory=Environment)
-    servo_limit: ServoLimit = "constant"
+    servo_limit: ServoLimit = setting(
+        "constant", "Servo Limit", "What bounds the skeleton mode's servos",
+        choices=SERVO_LIMIT_CHOICES)
 
     def body(self, name: str) -> Body:
         return _by_name(self.bodies, name, "body")

@@ -142,7 +142,7 @@ HEAVY_HELPERS = {
 # where it is not needed. Counts only shrink; a module not listed has none.
 NESTED_IMPORTS = {
     "frog_addon/cli/analysis.py": 6,
-    "frog_addon/cli/compare.py": 10,
+    "frog_addon/cli/compare.py": 3,
     "frog_addon/cli/evolve.py": 10,
     "frog_addon/cli/main.py": 6,
     "frog_addon/cli/mjcf_import.py": 2,
@@ -150,7 +150,7 @@ NESTED_IMPORTS = {
     "frog_addon/evolve/ray_backend.py": 10,
     "frog_addon/evolve/run.py": 7,
     "frog_addon/experiment/compare.py": 9,
-    "frog_addon/experiment/settings.py": 2,
+    "frog_addon/experiment/settings.py": 1,
     "frog_addon/model/files.py": 3,
     "frog_addon/optimize/algorithms.py": 1,
     "frog_addon/sim/metrics.py": 2,
