@@ -68,7 +68,12 @@ ACTION_ITEMS = (
 )
 
 
-def _is_body(_self, obj):
+def object_pointer(label: str, poll, description: str):
+    """A PointerProperty to an object that `poll(self, obj)` accepts."""
+    return PointerProperty(name=label, type=bpy.types.Object, poll=poll, description=description)
+
+
+def is_body(_self, obj):
     return obj.frog.role == "BODY"
 
 
@@ -87,23 +92,15 @@ def _is_joint(_self, obj):
 class FrogMusclePoint(bpy.types.PropertyGroup):
     """One point of a muscle's path, in order."""
 
-    point: PointerProperty(
-        name="Point",
-        type=bpy.types.Object,
-        poll=_is_point,
-        description="The point object (an empty fixed in a body) the muscle passes through",
-    )
+    point: object_pointer(
+        "Point", _is_point, "The point object (an empty fixed in a body) the muscle passes through")
 
 
 class FrogMuscleWrap(bpy.types.PropertyGroup):
     """One wrapping cylinder of a muscle."""
 
-    wrap: PointerProperty(
-        name="Wrap",
-        type=bpy.types.Object,
-        poll=_is_wrap,
-        description="The wrap object (an empty on the side the muscle passes the cylinder)",
-    )
+    wrap: object_pointer(
+        "Wrap", _is_wrap, "The wrap object (an empty on the side the muscle passes the cylinder)")
 
 
 class FrogObjectProperties(bpy.types.PropertyGroup):
@@ -121,15 +118,12 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
     # used with Set Mass; the core's None is Set Mass off
     mass: float_property(Body, "mass_kg", unit="MASS", precision=4)
     density: float_property(Body, "density_kg_m3", precision=1)
-    welded_to: PointerProperty(
-        name="Welded To", type=bpy.types.Object, poll=_is_body,
-        description="Fix this body rigidly to another body instead of joining it by a hinge",
-    )
+    welded_to: object_pointer(
+        "Welded To", is_body, "Fix this body rigidly to another body instead of joining it by"
+        " a hinge")
     # --- joint
-    parent_body: PointerProperty(name="Parent", type=bpy.types.Object, poll=_is_body,
-                                 description="The body nearer the torso")
-    child_body: PointerProperty(name="Child", type=bpy.types.Object, poll=_is_body,
-                                description="The body the hinge turns")
+    parent_body: object_pointer("Parent", is_body, "The body nearer the torso")
+    child_body: object_pointer("Child", is_body, "The body the hinge turns")
     axis: EnumProperty(name="Axis", items=AXIS_ITEMS, default="Z",
                        description="Which of the empty's local axes is the hinge axis")
     range_min: angle_property(HingeJoint, "range_rad", end=0)
@@ -157,11 +151,9 @@ class FrogObjectProperties(bpy.types.PropertyGroup):
     tendon_stiffness: float_property(VirtualMuscle, "tendon_stiffness_n_per_m", precision=2)
     tendon_damping: float_property(VirtualMuscle, "tendon_damping_ns_per_m", precision=3)
     # --- point and eye
-    body: PointerProperty(name="Body", type=bpy.types.Object, poll=_is_body,
-                          description="The body this point or eye is fixed in")
+    body: object_pointer("Body", is_body, "The body this point or eye is fixed in")
     # --- wrap
-    joint: PointerProperty(name="Joint", type=bpy.types.Object, poll=_is_joint,
-                           description="The joint on whose axis the cylinder lies")
+    joint: object_pointer("Joint", _is_joint, "The joint on whose axis the cylinder lies")
     wrap_radius: float_property(WrapCylinder, "radius_m", unit="LENGTH", precision=4)
 
 

@@ -8,6 +8,7 @@ from .environment import FrogEnvironmentSettings
 from .evolution import FrogEvolutionSettings
 from .from_schema import bool_property, enum_property, string_property
 from .registration import pointer_registration
+from .roles import is_body, object_pointer
 
 
 class FrogJumpSettings(bpy.types.PropertyGroup):
@@ -17,13 +18,8 @@ class FrogJumpSettings(bpy.types.PropertyGroup):
     symmetric: bool_property(FrogSpec, "symmetric")
     servo_limit: enum_property(FrogSpec, "servo_limit")
     model_name: string_property(FrogSpec, "name")
-    head: PointerProperty(
-        name="Head",
-        type=bpy.types.Object,
-        poll=lambda _self, obj: obj.frog.role == "BODY",
-        description="The body whose path is the fitness (distance to the light); empty: the"
-        " eyes' body",
-    )
+    head: object_pointer("Head", is_body, "The body whose path is the fitness (distance to the"
+                         " light); empty: the eyes' body")
     environment: PointerProperty(type=FrogEnvironmentSettings, name="Environment")
     evolution: PointerProperty(type=FrogEvolutionSettings, name="Evolution")
 
