@@ -44,8 +44,9 @@ def test_every_relative_link_resolves(page):
 
 
 def test_core_api_lists_every_module_of_each_layer():
-    """docs/core_api.md's table of the core's layers names every module of
-    each layer (frog_addon/<layer>/*.py) and no other."""
+    """docs/core_api.md's table of the core's layers names every module and
+    package of each layer (frog_addon/<layer>/*.py, <layer>/*/__init__.py)
+    and no other."""
     text = (REPO_ROOT / "docs" / "core_api.md").read_text()
     rows = dict(re.findall(r"^\| `(\w+)/` \| ([^|]+) \|", text, re.MULTILINE))
     core = REPO_ROOT / "frog_addon"
@@ -54,4 +55,5 @@ def test_core_api_lists_every_module_of_each_layer():
     for layer, cell in rows.items():
         listed = set(re.findall(r"`(\w+)`", re.sub(r"\([^)]*\)", "", cell)))
         modules = {p.stem for p in (core / layer).glob("*.py") if p.stem != "__init__"}
+        modules |= {p.parent.name for p in (core / layer).glob("*/__init__.py")}
         assert listed == modules, layer
