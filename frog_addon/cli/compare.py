@@ -28,7 +28,7 @@ from ..experiment.settings import (
     CompareSettings,
     command_line,
 )
-from ..model.schema import setting_of
+from ..model.schema import bounds, setting_of
 from .evolve import (
     add_backend_arguments,
     backend_from_arguments,
@@ -122,8 +122,9 @@ def _seeds(arguments) -> tuple[int, ...]:
             raise UserError(
                 f"--seed-list wants integers like 1,2,3, got {arguments.seed_list!r}"
             ) from None
-        if any(seed < 0 for seed in seeds):
-            raise UserError(f"--seed-list wants seeds >= 0, got {arguments.seed_list!r}")
+        low = bounds(CompareSettings, "seeds")[0]
+        if any(seed < low for seed in seeds):
+            raise UserError(f"--seed-list wants seeds >= {low}, got {arguments.seed_list!r}")
     else:
         if not 1 <= arguments.seeds <= MAX_SEEDS:
             raise UserError(f"--seeds must be in 1..{MAX_SEEDS}, got {arguments.seeds}")
