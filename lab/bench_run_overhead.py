@@ -159,7 +159,7 @@ ROWS = (
     ("generation", "generation, whole (run.run(max_generations=1))"),
     ("evaluate", "  evaluate"),
     ("Batch.step", "    Batch.step"),
-    ("Batch.forward", "    Batch.forward (evaluators before issue 15)"),
+    ("Batch.forward", "    Batch.forward (the evaluators before batching)"),
     ("network step", "    network step (ElmanNetworks.step)"),
     ("loop rest", "    rest of the control loop"),
     ("ask", "  ask"),

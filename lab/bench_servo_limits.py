@@ -1,4 +1,4 @@
-"""Which servo is as strong as the muscles: the two constructions of issue 11.
+"""Which servo is as strong as the muscles: the two constructions of the servo envelope.
 
   .venv-bpy45/bin/python -m lab.bench_servo_limits
 

@@ -52,7 +52,7 @@ from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
-from frog_addon.sim.metrics import episode_metrics
+from frog_addon.sim.metrics import GAIT_JUMPS, episode_metrics
 from frog_addon.sim.trajectory import replay
 from frog_addon.sim.variants import preset
 from lab.physics_candidates import CANDIDATES, REFERENCE, V1, Candidate
@@ -89,11 +89,6 @@ def evolve(compiled: mjcf.CompiledFrog, settings: RunSettings, nthread: int = 0)
               f"{optimizer.best_fitness:.3f}", flush=True)
     return {"best_fitness": float(optimizer.best_fitness), "best_genome": optimizer.best_genome,
             "generation_best": history}
-
-
-# A network jumps in the paper's sense when it jumps this often in an episode
-# (issue 11: "5 or more times per episode").
-GAIT_JUMPS = 5
 
 
 def _genome(source: Path) -> np.ndarray:

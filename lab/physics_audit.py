@@ -7,8 +7,8 @@ It replays the run's best network on one MjData with every physics substep
 inspected (the Trajectory only samples control frames), and prints per run:
 the deepest floor penetration per body, the fastest joint (rad/s) and body
 point (m/s), the peak mechanical power, and the energy gained against the
-actuators' work (positive work only). Used for issue 7 (docs/model.md,
-"Changes for issue 7"). Sharp edge: it rebuilds the MJCF from the run's
+actuators' work (positive work only). Used for the physics
+settings (docs/model.md, "Physics settings"). Sharp edge: it rebuilds the MJCF from the run's
 spec.json with today's mjcf.py, as resuming a run does.
 """
 
