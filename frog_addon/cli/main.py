@@ -25,7 +25,14 @@ from pathlib import Path
 
 from ..model.files import FileFormatError
 from ..model.messages import problem_lines, shortened
-from ..model.schema import choice_ids, choices_help, default_of, describe, option_help, setting_of
+from ..model.schema import (
+    choice_ids,
+    choices_help,
+    default_of,
+    option_help,
+    setting_of,
+    with_unit,
+)
 from ..model.spec import FrogSpec, SpecFormatError, load_spec, save_spec
 from ..model.validation import ModelError, errors
 
@@ -82,7 +89,7 @@ def add_setting_argument(parser, cls, name: str, unset: bool = False, note: str 
         options = {"help": option_help(cls, name)}
     else:  # an integer, None where unset
         options = {"type": int, "help": option_help(cls, name) if default is not None
-                   else describe(info, "unset").removesuffix("; default unset")}
+                   else with_unit(info)}
     if not unset and not isinstance(default, bool):
         options["default"] = default
     if note:

@@ -13,9 +13,14 @@ derived from it, so none of them can drift from the core:
     default_of(Environment, "friction")          # 0.8
     bounds(Environment, "friction")              # (0.001, 10.0)
 
-The range is what validation accepts (`plausibility.RANGES`); the Blender
+The range is what validation accepts (`plausibility.RANGES`) and what a
+settings class's own check refuses beyond (`first_problem`); the Blender
 fields use it as slider limits only, so a typed bad value is kept and named
-by Validate, never clamped silently.
+by Validate, never clamped silently. A text setting's `choices` are the
+Blender enum's items and the command line's choices; `start` is what a new
+element starts with where the field has no default; `algorithm` marks an
+option only one optimizer uses (ESP's subpopulations): the Evolution panel
+lists it for that one only, and the settings check it only then.
 """
 
 from __future__ import annotations
@@ -153,11 +158,15 @@ def first_problem(settings) -> str | None:
     return None
 
 
-def describe(info: Setting, default_text: str) -> str:
+def with_unit(info: Setting) -> str:
+    """The help of a setting with its unit: "Downward acceleration of gravity (m/s^2)"."""
+    return f"{info.help} ({info.unit})" if info.unit else info.help
+
+
+def describe(info: Setting, shown_default: str) -> str:
     """The help of a setting with its unit and live default, for a tooltip or
-    a command line's help: "Sliding friction ... (default 0.8)"."""
-    unit = f" ({info.unit})" if info.unit else ""
-    return f"{info.help}{unit}; default {default_text}"
+    a command line's help: "Sliding friction ...; default 0.8"."""
+    return f"{with_unit(info)}; default {shown_default}"
 
 
 def option_help(cls, name: str) -> str:
