@@ -53,7 +53,8 @@ def angle_property(cls, name: str, end: int | None = None, **extra):
     info, default = setting_of(cls, name), start_of(cls, name)
     label = info.label
     if end is not None:
-        default, label = default[end], f"{info.label} {('Minimum', 'Maximum')[end]}"
+        # the joint's box names the range: "Minimum" is short enough for the sidebar
+        default, label = default[end], ("Minimum", "Maximum")[end]
     return FloatProperty(name=label, default=default, subtype="ANGLE",
                          description=f"{info.help}; default {math.degrees(default):g} degrees",
                          **_limits(info), **extra)

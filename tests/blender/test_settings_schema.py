@@ -132,7 +132,7 @@ def test_every_property_of_a_setting_is_its_field(addon):
         if how == RANGE_END:
             end = ("range_min", "range_max").index(name)
             start = start[end]
-            assert prop.name == f"{info.label} {('Minimum', 'Maximum')[end]}", where
+            assert prop.name == ("Minimum", "Maximum")[end], where
         else:
             assert prop.name == info.label, where
         if how == UNSET_IS_ZERO:
