@@ -39,10 +39,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from frog_addon.evolve.ray_backend import RayBackend, connect
 from frog_addon.model import presets
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator, default_thread_count
+from frog_addon.sim.ray_backend import RayBackend, connect
 
 
 def main() -> int:

@@ -97,7 +97,7 @@ def _run_tasks(arguments):
             "use (each run evaluates on its own worker): leave them out, or drop --runs-as-tasks"
         )
     # imported here: `import ray` takes a second, and only this backend needs it
-    from ..evolve.ray_backend import RayBackendError, RayRunTasks, connect
+    from ..experiment.ray_tasks import RayBackendError, RayRunTasks, connect
 
     try:
         run_tasks = RayRunTasks(

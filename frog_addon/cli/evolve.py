@@ -154,7 +154,7 @@ def backend_from_arguments(arguments):
     if arguments.backend == "warp":
         return _warp_backend(arguments.device)
     # imported here: `import ray` takes a second, and only this backend needs it
-    from ..evolve.ray_backend import RayBackend, RayBackendError, connect
+    from ..sim.ray_backend import RayBackend, RayBackendError, connect
 
     try:
         backend = RayBackend(

@@ -156,7 +156,7 @@ class Comparison:
         """Every unfinished run as one Ray task, all submitted at once; the
         report is rewritten as each finishes. The runs are created (or checked
         against the settings) here first, so a task only ever resumes a folder."""
-        from ..evolve.ray_backend import RayBackendError
+        from ..sim.ray_cluster import RayBackendError
 
         runs = []
         for seed in self.settings.seeds:

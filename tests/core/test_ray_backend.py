@@ -34,12 +34,13 @@ import ray
 from frogs import assert_same_run, comparable, short_frog
 from ray._private import ray_constants
 
-from frog_addon.evolve.ray_backend import RayBackend, chunk_bounds, connect
 from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model.spec import save_spec
 from frog_addon.sim import mjcf
 from frog_addon.sim.evaluation import BatchEvaluator
+from frog_addon.sim.ray_backend import RayBackend, chunk_bounds
+from frog_addon.sim.ray_cluster import connect, runtime_environment
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SMALL = RunSettings(
@@ -219,6 +220,30 @@ def test_ray_options_need_the_ray_backend(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+def test_the_workers_have_the_package_ray_ships(cluster):
+    """connect() ships frog_addon/ (runtime_environment), whichever subpackage
+    holds the connection: a worker finds a copy of it on its path besides this
+    checkout (which a node of a real cluster lacks)."""
+    package = REPO_ROOT / "frog_addon"
+    assert runtime_environment() == {"py_modules": [str(package)]}
+
+    def packages_on_path():  # nested, so Ray ships it by value
+        import sys
+
+        found = {}
+        for entry in map(Path, sys.path):
+            if (entry / "frog_addon" / "__init__.py").is_file():
+                folder = entry / "frog_addon"
+                found[str(folder)] = sorted(p.relative_to(folder).as_posix()
+                                            for p in folder.rglob("*.py"))
+        return found
+
+    found = ray.get(ray.remote(packages_on_path).remote())
+    modules = sorted(p.relative_to(package).as_posix() for p in package.rglob("*.py"))
+    shipped = {folder: listing for folder, listing in found.items() if Path(folder) != package}
+    assert list(shipped.values()) == [modules], found
+
+
 def test_same_fitnesses_as_the_local_backend(cluster, frog):
     spec, compiled = frog
     local = BatchEvaluator(compiled, symmetric=True, nthread=2)
@@ -268,8 +293,8 @@ def test_an_actor_killed_mid_generation_has_its_chunk_rerun(cluster, frog):
 
 
 def test_actors_on_other_software_are_refused(cluster, frog, monkeypatch):
-    import frog_addon.evolve.ray_backend as ray_backend
-    from frog_addon.evolve.ray_backend import RayBackendError
+    import frog_addon.sim.ray_backend as ray_backend
+    from frog_addon.sim.ray_cluster import RayBackendError
 
     spec, compiled = frog
     real = ray_backend.software_versions()
@@ -476,8 +501,8 @@ def test_compare_with_runs_as_tasks_gives_the_local_comparison_despite_a_killed_
     """Both runs at once as Ray tasks; the skeleton run's worker dies after
     generation 1 and Ray's retry resumes it from that checkpoint. The table,
     histories, ESP states and figures equal the sequential local comparison."""
-    from frog_addon.evolve.ray_backend import RUN_TASKS_FILE, RayRunTasks
     from frog_addon.experiment.compare import Comparison
+    from frog_addon.experiment.ray_tasks import RUN_TASKS_FILE, RayRunTasks
 
     marker = tmp_path / "killed"
     lines = []
@@ -508,8 +533,8 @@ def test_compare_with_runs_as_tasks_gives_the_local_comparison_despite_a_killed_
 
 
 def test_a_run_whose_worker_dies_more_than_max_retries_times_ends_naming_it(cluster, tmp_path):
-    from frog_addon.evolve.ray_backend import RayRunTasks
     from frog_addon.experiment.compare import Comparison
+    from frog_addon.experiment.ray_tasks import RayRunTasks
     from frog_addon.experiment.settings import CompareError
 
     marker = tmp_path / "killed"
@@ -525,7 +550,8 @@ def test_a_run_whose_worker_dies_more_than_max_retries_times_ends_naming_it(clus
 
 
 def test_a_run_task_that_does_not_see_the_drivers_folder_says_so(cluster, tmp_path):
-    from frog_addon.evolve.ray_backend import RayBackendError, evolve_run_task
+    from frog_addon.experiment.ray_tasks import evolve_run_task
+    from frog_addon.sim.ray_cluster import RayBackendError
 
     # as on a node without the shared filesystem: no marker at that path
     with pytest.raises(RayBackendError, match="filesystem every node shares"):

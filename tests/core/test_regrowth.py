@@ -27,8 +27,6 @@ MAX_LINES = 600
 OVERSIZE = {
     # the run: folder, checkpoints, thread and history in one module
     "frog_addon/evolve/run.py": 917,
-    # the Ray evaluator and the experiment's Ray tasks together
-    "frog_addon/evolve/ray_backend.py": 730,
 }
 
 
@@ -125,15 +123,12 @@ HEAVY = ("cma", "ray", "warp", "mujoco_warp", "matplotlib", "tqdm", "numba")
 LIBRARY_DOORS = {
     "frog_addon/optimize/cmaes.py": "cma",
     "frog_addon/sim/warp_kernels.py": "warp",
-    "frog_addon/evolve/ray_backend.py": "ray",  # in a try: the module says when Ray is missing
+    "frog_addon/sim/ray_cluster.py": "ray",  # in a try: the module says when Ray is missing
 }
-# The functions that import each library today. Ray's two are still to be
-# brought to one helper: the sets may only shrink.
+# The function that imports each library (Ray has none: its door imports it).
 HEAVY_HELPERS = {
     "matplotlib": {"frog_addon/experiment/plots.py:import_pyplot"},
     "mujoco_warp": {"frog_addon/sim/warp_backend.py:import_warp"},
-    "ray": {"frog_addon/evolve/ray_backend.py:_one_machine_mode",
-            "frog_addon/evolve/ray_backend.py:_starts_a_ray"},
     "tqdm": {"frog_addon/cli/main.py:progress_bar"},
     "warp": {"frog_addon/sim/warp_backend.py:import_warp"},
 }
@@ -147,7 +142,6 @@ NESTED_IMPORTS = {
     "frog_addon/cli/main.py": 6,
     "frog_addon/cli/mjcf_import.py": 2,
     "frog_addon/evolve/example_runs.py": 6,
-    "frog_addon/evolve/ray_backend.py": 10,
     "frog_addon/evolve/run.py": 7,
     "frog_addon/experiment/compare.py": 9,
     "frog_addon/experiment/settings.py": 1,

@@ -6,13 +6,9 @@ a Ray actor that holds its own compiled frog and `mujoco.batch.Batch`
 JSON: the actor writes and compiles the MJCF itself and checks it against the
 driver's by SHA-256); per generation only genomes go out and fitnesses come
 back. `RayEvaluator.evaluate` has the signature of `BatchEvaluator.evaluate`,
-so EvolutionRun and ESP do not know which backend they use.
-
-Whole runs as tasks (`compare --runs-as-tasks`): RayRunTasks submits each of
-compare's runs as one Ray task (evolve_run_task) that evolves the whole
-EvolutionRun on its worker with a local evaluator, checkpointing into the run
-folder, which must be on a filesystem every node shares; a task whose worker
-dies is retried by Ray and resumes from the last checkpoint (docs/ray.md).
+so EvolutionRun and ESP do not know which backend they use. The connection
+to the cluster is ray_cluster.py's; whole runs as Ray tasks are the
+experiment's (experiment/ray_tasks.py).
 
   backend = RayBackend(chunk_size=25)      # address as ray.init(); or "auto", "ray://head:10001"
   run = EvolutionRun.create("runs/x", spec, settings, backend=backend)
@@ -37,22 +33,10 @@ keeps the previous generation's checkpoint, which resumes on any backend.
 
 Sharp edges:
 
-- Ray is optional (`ray[client]==2.60.0`, pinned in requirements/bpy45.txt and
-  bpy53.txt); this module imports it, nothing else in the core does. The
-  Blender extension does not bundle it.
-- The actors need this package: it is shipped to them (Ray's runtime_env
-  `py_modules`), but numpy and mujoco-core must be installed on every node,
-  the same versions as on the driver (the same requirements file).
-- Ray itself ends a driver that has lost the cluster's head for 60 s
-  (`gcs_rpc_server_reconnect_timeout_s`), and any Ray call that needs the head
-  (`ray.kill`, `ray.shutdown`) blocks until then. So after ClusterLostError do
-  not call into Ray: the command line prints its message and leaves with
-  os._exit (cli/evolve.py); actor_start_timeout_s must stay below 60 s.
-- Clusters made by `ray start` (Ray >= 2.59) use token authentication: the
-  driver needs RAY_AUTH_MODE=token and the cluster's token (docs/ray.md).
-- A Ray that `connect` starts on this machine runs in Ray's one-machine mode:
-  every socket on loopback (docs/ray.md). A cluster it joins keeps its own
-  setting (examples/ray_cluster.sh starts its cluster and the driver in it).
+- Ray is optional and comes from ray_cluster.py (see its sharp edges: the
+  package shipped to the nodes, token authentication, a lost head).
+  actor_start_timeout_s must stay below the 60 s after which Ray itself ends
+  a driver cut off from the head.
 - An evaluator must not be used from two threads at once (like BatchEvaluator).
 """
 
@@ -66,183 +50,39 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable
-from contextlib import contextmanager
 from dataclasses import dataclass
 from hashlib import sha256
-from pathlib import Path
 
+import mujoco
 import numpy as np
 
-from ..sim.evaluation import EvaluationResult
-
-try:
-    import ray
-    import ray.exceptions
-except ImportError:  # the local backend needs no Ray
-    ray = None
+from ..model.spec import spec_from_json, spec_to_json
+from .evaluation import BatchEvaluator, ControlIO, EvaluationResult
+from .mjcf import build_model
+from .ray_cluster import (
+    ACTOR_FAULTS,
+    RayBackendError,
+    address_label,
+    cluster_cpus,
+    connect,
+    ray,
+    require_ray,
+)
 
 log = logging.getLogger(__name__)
 
-PACKAGE_DIR = Path(__file__).resolve().parent
 # ray.wait's timeout: how often cancellation (should_stop) is polled while
 # chunks run. Short enough for a responsive Ctrl-C, long enough to cost nothing.
 POLL_S = 0.05
-INSTALL_HINT = (
-    "Ray is not installed for this Python ({python}); the Ray backend needs "
-    "ray[client]==2.60.0: run `make setup` (requirements/bpy45.txt, bpy53.txt) or "
-    "`pip install 'ray[client]==2.60.0'`, or use --backend local"
-)
-# Faults of an actor or its node, as opposed to an exception in our own code
-# (RayTaskError), which would happen again on any actor.
-_ACTOR_FAULTS = (
-    ()
-    if ray is None
-    else (
-        ray.exceptions.RayActorError,
-        ray.exceptions.WorkerCrashedError,
-        ray.exceptions.ObjectLostError,
-        ray.exceptions.NodeDiedError,
-    )
-)
 _NETWORK_MESSAGE = re.compile(r"^network (\d+) ")
-
-
-class RayBackendError(Exception):
-    """The Ray backend cannot go on as set up; the message says what to change."""
 
 
 class ClusterLostError(RayBackendError):
     """No actor is left and none could be started: the cluster has gone away."""
 
 
-def require_ray():
-    if ray is None:
-        raise RayBackendError(INSTALL_HINT.format(python=sys.version.split()[0]))
-    return ray
-
-
-def connect(address: str | None = None, num_cpus: int | None = None) -> None:
-    """Connect this process to a Ray cluster, once (later calls reuse the connection).
-
-    address: None (what `ray.init()` does: $RAY_ADDRESS, else the cluster
-    last started on this machine, else a new Ray instance on this machine that
-    ends with this process), "auto" (an existing cluster only: $RAY_ADDRESS or
-    the one `ray start` made on this machine), "host:port" (a cluster's head,
-    from a node of the cluster), "ray://host:port" (Ray Client, from anywhere
-    that reaches the head's client port, 10001 by default) or "local" (always
-    a new private Ray on this machine with num_cpus cores: for a try-out, not
-    a cluster).
-
-    The connection ships this package to the cluster (job-level runtime_env:
-    Ray uploads a local folder only there), so a process that called
-    ray.init itself must pass `runtime_env=runtime_environment()` too.
-    """
-    require_ray()
-    if ray.is_initialized():
-        return
-    try:
-        with _one_machine_mode(_starts_a_ray(address)):
-            if address == "local":
-                ray.init(address="local", num_cpus=num_cpus, include_dashboard=False,
-                         runtime_env=runtime_environment())
-            elif address is None:
-                # the dashboard setting applies only where this starts a new instance
-                ray.init(include_dashboard=False, runtime_env=runtime_environment())
-            else:
-                ray.init(address=address, runtime_env=runtime_environment())
-    except (ConnectionError, RuntimeError, ValueError) as error:
-        if _caused_by(error, ray.exceptions.AuthenticationError):
-            raise RayBackendError(
-                f"the Ray cluster at {address_label(address)} refused the connection (token "
-                "authentication, the default of `ray start` since Ray 2.59): start this command "
-                "with RAY_AUTH_MODE=token in its environment and the cluster's token in "
-                "~/.ray/auth_token, RAY_AUTH_TOKEN or RAY_AUTH_TOKEN_PATH (Ray reads them when "
-                "it is imported); see docs/ray.md"
-            ) from None
-        raise RayBackendError(
-            f"cannot connect to a Ray cluster at {address_label(address)}: "
-            f"{str(error).rstrip('.')}. Start one with `ray start --head --port 6379` "
-            "(docs/ray.md), or give --address host:port or --address ray://host:10001, or leave "
-            "out --address (a new Ray on this machine when none runs, as ray.init() does), or "
-            "use --backend local"
-        ) from None
-
-
-# Ray's one-machine mode (its default on macOS and Windows): the node's address
-# is 127.0.0.1, so every server of a Ray this process starts (GCS, raylet,
-# object manager, agents, workers) and this driver's own binds to loopback. On
-# Linux Ray otherwise replaces 127.0.0.1 by the machine's network address and
-# listens on all interfaces (tests/core/test_ray_loopback.py).
-ONE_MACHINE_MODE_VARIABLE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
-
-
-def _starts_a_ray(address: str | None) -> bool:
-    """Whether ray.init(address) starts a new Ray on this machine (rather
-    than joining a cluster, which is left as it was started: a driver in the
-    one-machine mode could not join a node on the network address)."""
-    if address == "local":
-        return True
-    if address is not None:
-        return False
-    from ray._private import services
-
-    try:
-        return services.canonicalize_bootstrap_address(None) is None
-    except (ConnectionError, ValueError):
-        return False  # ray.init says what is wrong
-
-
-@contextmanager
-def _one_machine_mode(on: bool):
-    """Ray's one-machine mode for this process's ray.init (Ray reads the
-    setting when imported: its constant here) and the Ray processes it starts
-    (the environment variable); both are put back afterwards, so that a later
-    connection to a real cluster is not confined to loopback."""
-    if not on:
-        yield
-        return
-    from ray._private import ray_constants
-
-    saved_constant = ray_constants.ENABLE_RAY_CLUSTER
-    saved_variable = os.environ.get(ONE_MACHINE_MODE_VARIABLE)
-    ray_constants.ENABLE_RAY_CLUSTER = False
-    os.environ[ONE_MACHINE_MODE_VARIABLE] = "0"
-    try:
-        yield
-    finally:
-        ray_constants.ENABLE_RAY_CLUSTER = saved_constant
-        if saved_variable is None:
-            os.environ.pop(ONE_MACHINE_MODE_VARIABLE, None)
-        else:
-            os.environ[ONE_MACHINE_MODE_VARIABLE] = saved_variable
-
-
-def address_label(address: str | None) -> str:
-    """How messages name where the cluster is."""
-    return "the address ray.init() finds" if address is None else repr(address)
-
-
-def _caused_by(error: BaseException, kind: type) -> bool:
-    while error is not None:
-        if isinstance(error, kind):
-            return True
-        error = error.__cause__ or error.__context__
-    return False
-
-
-def cluster_cpus() -> int:
-    return int(require_ray().cluster_resources().get("CPU", 0))
-
-
-def runtime_environment() -> dict:
-    """What the actors and tasks run with: this package, uploaded by Ray."""
-    return {"py_modules": [str(PACKAGE_DIR)]}
-
-
 def software_versions() -> dict:
     """What decides the last bit of a fitness, besides the genome."""
-    import mujoco
-
     return {
         "python": ".".join(map(str, sys.version_info[:2])),
         "numpy": np.__version__,
@@ -270,9 +110,6 @@ class ChunkEvaluator:
         self.compiled = None
 
     def load(self, spec_json: str, mode: str, symmetric: bool, nthread: int, xml_sha256: str):
-        from ..model.spec import spec_from_json
-        from ..sim.mjcf import build_model
-
         self.compiled = build_model(spec_from_json(spec_json, "the driver's model"), mode)
         actual = sha256(self.compiled.xml.encode()).hexdigest()
         if actual != xml_sha256:
@@ -285,8 +122,6 @@ class ChunkEvaluator:
         return {"pid": os.getpid(), "node": ray.util.get_node_ip_address(), **software_versions()}
 
     def evaluate(self, genomes: np.ndarray, n_hidden: int):
-        from ..sim.evaluation import BatchEvaluator
-
         evaluator = self.evaluators.get(len(genomes))
         if evaluator is None:
             evaluator = BatchEvaluator(self.compiled, self.symmetric, self.nthread)
@@ -347,9 +182,6 @@ class RayEvaluator:
     """Evaluates generations on Ray actors; the interface of BatchEvaluator."""
 
     def __init__(self, spec, compiled, symmetric: bool, backend: RayBackend):
-        from ..model.spec import spec_to_json
-        from ..sim.evaluation import ControlIO
-
         require_ray()
         if not ray.is_initialized():
             connect(backend.address)
@@ -453,7 +285,7 @@ class RayEvaluator:
             raise RayBackendError(
                 f"an evaluation actor could not load the model: {error}"
             ) from None
-        except _ACTOR_FAULTS as error:
+        except ACTOR_FAULTS as error:
             self._start_failures[slot] += 1
             if self._start_failures[slot] >= self.backend.max_actor_starts:
                 raise RayBackendError(
@@ -520,7 +352,7 @@ class RayEvaluator:
                     f"evaluating networks {bounds[chunk][0]}..{bounds[chunk][1] - 1} raised an "
                     f"error on the cluster: {error}"
                 ) from None
-            except _ACTOR_FAULTS as error:
+            except ACTOR_FAULTS as error:
                 attempts[chunk] += 1
                 start, stop = bounds[chunk]
                 if attempts[chunk] >= self.backend.max_chunk_attempts:
@@ -573,158 +405,3 @@ class RayEvaluator:
             log.warning(message)
         control_steps = sum(int(result[3]) for result in results)
         return EvaluationResult(fitness, diverged, tuple(messages), control_steps)
-
-
-# --- whole runs as Ray tasks (compare --runs-as-tasks) ----------------------------
-
-RUN_TASKS_FILE = "ray-tasks.json"
-"""In the report folder while run tasks are out: a nonce each task checks, to
-know it sees the driver's folder (a shared filesystem), not a copy or nothing."""
-
-
-@dataclass(frozen=True)
-class RayRunTasks:
-    """Independent runs (compare's seeds x modes), each one Ray task that
-    evolves the whole EvolutionRun on a worker with a local evaluator.
-
-    The run folders must be on a filesystem every node sees at the same path
-    (on a loopback or one-machine cluster: this disk; on a real cluster: NFS or
-    the like). Each task resumes its run from the folder's last checkpoint,
-    evolves it to the end, replays the best network into the folder and
-    returns a short summary; the driver only writes the report. A task whose
-    worker dies is retried by Ray (`max_retries`) and resumes from the last
-    checkpoint, so the result is the same, bit for bit.
-
-    threads_per_run: simulation threads of each run, and the CPUs its task
-    reserves. on_generation: called on the worker after each checkpointed
-    generation with (run name, generation); it must be picklable by Ray (the
-    tests use it to kill a worker; None in normal use).
-    """
-
-    address: str | None = None
-    threads_per_run: int = 1
-    max_retries: int = 3
-    on_generation: Callable[[str, int], None] | None = None
-
-    def __post_init__(self):
-        if int(self.threads_per_run) != self.threads_per_run or self.threads_per_run < 1:
-            raise ValueError(
-                f"RayRunTasks.threads_per_run must be a positive integer, got "
-                f"{self.threads_per_run!r}"
-            )
-        if int(self.max_retries) != self.max_retries or self.max_retries < 0:
-            raise ValueError(
-                f"RayRunTasks.max_retries must be an integer >= 0, got {self.max_retries!r}"
-            )
-
-    @property
-    def description(self) -> str:
-        return (
-            f"each run a Ray task ({self.threads_per_run} thread(s), up to "
-            f"{self.max_retries} retries)"
-        )
-
-    def run_all(self, report_folder, runs: list[tuple[str, Path, int]]):
-        """Evolve `runs` ((name, run folder, generations), each folder already
-        holding a run: compare creates and checks it) as Ray tasks at once;
-        yield (name, summary dict) as each finishes, in finishing order.
-
-        A task's own error (RayTaskError) or a worker that died more than
-        max_retries times raises RayBackendError naming the run; the other
-        tasks are cancelled, and their folders keep their last checkpoints."""
-        import secrets
-        import socket
-
-        from ..model.files import write_json
-
-        connect(self.address)
-        report_folder = Path(report_folder).resolve()
-        nonce = secrets.token_hex(16)
-        marker = report_folder / RUN_TASKS_FILE
-        write_json(marker, {"nonce": nonce, "driver_host": socket.gethostname()})
-        task = ray.remote(evolve_run_task).options(
-            num_cpus=self.threads_per_run,
-            max_retries=self.max_retries,  # worker deaths only: our own errors are not retried
-            retry_exceptions=False,
-        )
-        pending = {
-            task.remote(
-                str(report_folder), nonce, str(Path(folder).resolve()), name, generations,
-                self.threads_per_run, self.on_generation,
-            ): name
-            for name, folder, generations in runs
-        }  # fmt: skip
-        try:
-            while pending:
-                ready, _ = ray.wait(list(pending), num_returns=1)
-                name = pending.pop(ready[0])
-                try:
-                    yield name, ray.get(ready[0])
-                except ray.exceptions.RayTaskError as error:
-                    cause = getattr(error, "cause", None) or error
-                    raise RayBackendError(
-                        f"{name}: the run failed on the cluster: {cause}"
-                    ) from None
-                except _ACTOR_FAULTS as error:
-                    raise RayBackendError(
-                        f"{name}: its worker died on each of its {self.max_retries + 1} "
-                        f"attempt(s) (last: {type(error).__name__}); its folder keeps the last "
-                        "checkpoint: rerun the same command to resume"
-                    ) from None
-        finally:
-            for ref in pending:  # stopped early (an error, Ctrl-C): the folders keep checkpoints
-                ray.cancel(ref, force=True)
-            marker.unlink(missing_ok=True)
-
-
-def evolve_run_task(
-    report_folder: str,
-    nonce: str,
-    folder: str,
-    name: str,
-    generations: int,
-    nthread: int,
-    on_generation: Callable[[str, int], None] | None = None,
-) -> dict:
-    """The body of one run task (made remote by RayRunTasks.run_all): on the
-    worker, resume the run in `folder` from its last checkpoint, evolve it to
-    `generations` with a local evaluator of `nthread` threads, checkpointing
-    into the folder after every generation, then replay its best network into
-    trajectory.json/.npz. A retry after a dead worker does the same and so
-    continues where the dead one last checkpointed."""
-    from .run import EvolutionRun, RunFolderError, read_json
-
-    try:
-        seen = read_json(Path(report_folder) / RUN_TASKS_FILE, "the driver's task marker")
-    except RunFolderError:
-        seen = {}
-    if seen.get("nonce") != nonce:
-        raise RayBackendError(
-            f"node {ray.util.get_node_ip_address()} does not see the driver's report folder "
-            f"{report_folder}: runs as tasks need it on a filesystem every node shares at the "
-            "same path (docs/ray.md); without one use --backend ray without --runs-as-tasks"
-        )
-    run = EvolutionRun.resume(folder, generations=generations, nthread=nthread)
-    started_at = run.optimizer.generation
-
-    def progress(event) -> None:
-        if event.kind != "generation":
-            return
-        # Ray forwards a task's stdout to the driver, prefixed with the task
-        print(f"{name}: generation {event.generation}/{event.generations} best "
-              f"{event.best_fitness:.2f}", flush=True)  # fmt: skip
-        if on_generation is not None:
-            on_generation(name, event.generation)
-
-    run.callback = progress
-    status = run.run()
-    if status.state != "finished":
-        raise RayBackendError(f"the run ended {status.state}: {status.error}")
-    run.replay_best()
-    return {
-        "started_at_generation": started_at,
-        "generations": run.optimizer.generation,
-        "best_fitness": float(run.best_fitness),
-        "node": ray.util.get_node_ip_address(),
-        "pid": os.getpid(),
-    }
