@@ -25,7 +25,7 @@ import sys
 from pathlib import Path
 
 from frog_addon.cli.main import main as frog_addon_main
-from frog_addon.evolve.run import CHECKPOINT_FILE
+from frog_addon.evolve.run_folder import CHECKPOINT_FILE
 from frog_addon.experiment.compare import finished_run
 from frog_addon.experiment.report import table_markdown
 from frog_addon.experiment.settings import CompareSettings

@@ -22,7 +22,8 @@ import tempfile
 
 import numpy as np
 
-from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_folder import CHECKPOINT_FILE
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import presets
 from frog_addon.sim import mjcf

@@ -25,14 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
-from frog_addon.evolve.run import (
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_folder import (
     CHECKPOINT_FILE,
-    EvolutionRun,
     RunFolderError,
-    RunSettings,
     read_json,
     read_run_folder,
 )
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import files
 from frog_addon.model.spec import FrogSpec, spec_to_json
 from frog_addon.sim import mjcf

@@ -40,7 +40,7 @@ fitness next to the run's own"""
         if spec is None:
             return {"CANCELLED"}
         from ..frog_addon.evolve.quick_check import QuickCheckError, quick_check
-        from ..frog_addon.evolve.run import RunFolderError
+        from ..frog_addon.evolve.run_folder import RunFolderError
 
         try:
             check = quick_check(folder, spec)

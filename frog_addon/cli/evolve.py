@@ -24,15 +24,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from ..evolve.run import (
-    EvolutionRun,
-    RunFolderError,
-    RunSettings,
-    check_new_run_folder,
-    read_history,
-    read_run_folder,
-)
-from ..evolve.run_settings import SessionSettings
+from ..evolve.run import EvolutionRun
+from ..evolve.run_folder import RunFolderError, check_new_run_folder, read_history, read_run_folder
+from ..evolve.run_settings import RunSettings, SessionSettings
 from ..experiment.settings import ESP_FIELDS
 from ..model import files
 from ..model.schema import default_of, setting_of, settings_of

@@ -285,7 +285,7 @@ def user_error_message(error: BaseException) -> str | None:
     option or a file, a full disk, settings too big for the machine), or None
     for a bug, which keeps its traceback. The one place the command line maps
     exceptions to messages."""
-    from ..evolve.run import ResourceError
+    from ..evolve.resources import ResourceError
 
     if isinstance(error, UserError | SpecFormatError | ModelError | FileFormatError
                   | ResourceError):

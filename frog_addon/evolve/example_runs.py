@@ -30,7 +30,8 @@ import numpy as np
 from ..model import files
 from ..model.spec import FrogSpec, SpecFormatError, load_spec, save_spec
 from ..sim.old_folders import example_specs_to_try, example_with_limits_of_then
-from .run import EvolutionRun, RunFolderError, read_json, read_npz
+from .run import EvolutionRun
+from .run_folder import RunFolderError, read_json, read_npz
 from .run_settings import RunSettings
 
 EXAMPLE_FORMAT = "frog_addon.example_run"

@@ -41,15 +41,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evolve.run import (
+from ..evolve.run import EvolutionRun
+from ..evolve.run_folder import (
     CHECKPOINT_FILE,
-    EvolutionRun,
     RunFolderError,
-    RunSettings,
     read_history,
     read_run_folder,
     trajectory_is_current,
 )
+from ..evolve.run_settings import RunSettings
 from ..model import files
 from ..model.spec import FrogSpec, spec_to_json
 from ..sim.metrics import JumpRule
@@ -207,7 +207,7 @@ class Comparison:
         written, so a refused comparison leaves nothing to refuse the next."""
         if self._feasible:
             return
-        from ..evolve.run import ResourceError, check_resources
+        from ..evolve.resources import ResourceError, check_resources
         from ..model.validation import ModelError
         from ..sim.evaluation import ControlIO
         from ..sim.mjcf import build_model

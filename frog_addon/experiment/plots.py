@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..evolve.run import history_fitness
+from ..evolve.history import history_fitness
 from ..model import files
 from .settings import MODES, CompareError
 

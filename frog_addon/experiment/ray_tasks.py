@@ -22,7 +22,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..evolve.run import EvolutionRun, RunFolderError, read_json
+from ..evolve.run import EvolutionRun
+from ..evolve.run_folder import RunFolderError, read_json
 from ..model.files import write_json
 from ..sim.ray_cluster import ACTOR_FAULTS, RayBackendError, connect, ray
 

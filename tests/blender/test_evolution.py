@@ -228,7 +228,9 @@ def test_bake_replays_again_when_the_trajectory_is_of_an_earlier_best(addon, tmp
     tiny_frog(tmp_path, generations=1)
     assert bpy.ops.frog.evolve_start(name="stale") == {"FINISHED"}
     folder = tmp_path / "frog_frog_runs" / "stale"
-    run_module = importlib.import_module(f"{load_addon().__name__}.frog_addon.evolve.run")
+    core = f"{load_addon().__name__}.frog_addon.evolve"
+    run_module = importlib.import_module(f"{core}.run")
+    folder_module = importlib.import_module(f"{core}.run_folder")
     stale = TRAJECTORY.load_trajectory(folder)
     # as `evolve --resume --generations 8 --no-replay` leaves it
     run = run_module.EvolutionRun.resume(folder, generations=8)
@@ -236,9 +238,9 @@ def test_bake_replays_again_when_the_trajectory_is_of_an_earlier_best(addon, tmp
     # the case under test: a better network than the replayed one was found
     # (on today's physics the first better one comes in generation 6)
     assert TRAJECTORY.genome_sha256(run.best_genome) != stale.genome_sha256
-    assert not run_module.trajectory_is_current(folder)
+    assert not folder_module.trajectory_is_current(folder)
     assert bpy.ops.frog.bake(run_folder=str(folder)) == {"FINISHED"}
-    assert run_module.trajectory_is_current(folder)
+    assert folder_module.trajectory_is_current(folder)
     baked = TRAJECTORY.load_trajectory(folder)
     assert baked.genome_sha256 == TRAJECTORY.genome_sha256(run.best_genome)
     assert baked.genome_sha256 != stale.genome_sha256

@@ -15,7 +15,8 @@ import pytest
 from frogs import replayed_run, short_frog, straight_arm
 
 from frog_addon.cli import main as cli
-from frog_addon.evolve.run import EvolutionRun, best_trajectory, trajectory_is_current
+from frog_addon.evolve.run import EvolutionRun, best_trajectory
+from frog_addon.evolve.run_folder import trajectory_is_current
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.experiment.compare import COMPARE_FILE
 from frog_addon.experiment.settings import CompareSettings

@@ -10,7 +10,8 @@ import pytest
 
 from frog_addon.cli.evolve import EXIT_UNSTABLE
 from frog_addon.cli.main import main
-from frog_addon.evolve.run import MUJOCO_LOG_FILE, best_trajectory
+from frog_addon.evolve.run import best_trajectory
+from frog_addon.evolve.run_folder import MUJOCO_LOG_FILE
 from frog_addon.model import presets
 from frog_addon.model.spec import save_spec
 from frog_addon.sim.trajectory import load_trajectory

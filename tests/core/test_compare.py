@@ -283,7 +283,7 @@ def test_a_finished_run_is_reported_again_without_rebuilding_its_algorithm(tmp_p
     """Reopening a run rebuilds its algorithm; for CMA-ES that replays every
     generation through pycma (minutes for the frog), so a rerun of a finished
     report, and the report itself, read the checkpoint's files instead."""
-    from frog_addon.evolve import run
+    from frog_addon.evolve import run_folder
     from frog_addon.optimize import cmaes
 
     one_seed = [*WITHOUT_ESP_OPTIONS, "--seeds", "1", "--algorithm", "cmaes", "--mode", "muscle"]
@@ -299,7 +299,7 @@ def test_a_finished_run_is_reported_again_without_rebuilding_its_algorithm(tmp_p
     assert cli.main(["compare", *one_seed, "--report-only", "--out", str(tmp_path)]) == 0
     assert rebuilt == []
     # what the files say is what the rebuilt algorithm says
-    generation, best, history = run.checkpoint_best(folder)
+    generation, best, history = run_folder.checkpoint_best(folder)
     optimizer = EvolutionRun.resume(folder, nthread=1).optimizer
     assert rebuilt == [1]
     assert generation == optimizer.generation == len(history) == 2

@@ -11,7 +11,8 @@ import pytest
 from frogs import replayed_run
 
 from frog_addon.cli import main as cli
-from frog_addon.evolve.run import EvolutionRun, RunFolderError, read_run_folder
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_folder import RunFolderError, read_run_folder
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.experiment.compare import read_compare_file
 from frog_addon.experiment.settings import CompareError, CompareSettings

@@ -17,12 +17,8 @@ import pytest
 
 from frog_addon.cli.main import main
 from frog_addon.evolve.example_runs import ExampleError, load_example
-from frog_addon.evolve.run import (
-    EvolutionRun,
-    best_trajectory,
-    read_run_folder,
-    trajectory_is_current,
-)
+from frog_addon.evolve.run import EvolutionRun, best_trajectory
+from frog_addon.evolve.run_folder import read_run_folder, trajectory_is_current
 from frog_addon.experiment.compare import Comparison
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.sim.mjcf import build_model, mjcf_differences

@@ -34,7 +34,8 @@ import ray
 from frogs import assert_same_run, comparable, short_frog
 from ray._private import ray_constants
 
-from frog_addon.evolve.run import CHECKPOINT_FILE, EvolutionRun
+from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_folder import CHECKPOINT_FILE
 from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model.spec import save_spec
 from frog_addon.sim import mjcf

@@ -24,10 +24,7 @@ MAX_LINES = 600
 
 # Today's oversize modules with their line counts; each stays listed until it
 # is split below MAX_LINES, and none may grow meanwhile.
-OVERSIZE = {
-    # the run: folder, checkpoints, thread and history in one module
-    "frog_addon/evolve/run.py": 917,
-}
+OVERSIZE: dict[str, int] = {}
 
 
 def product_modules() -> list[Path]:
@@ -142,7 +139,9 @@ NESTED_IMPORTS = {
     "frog_addon/cli/main.py": 6,
     "frog_addon/cli/mjcf_import.py": 2,
     "frog_addon/evolve/example_runs.py": 6,
-    "frog_addon/evolve/run.py": 7,
+    "frog_addon/evolve/resources.py": 1,
+    "frog_addon/evolve/run.py": 3,
+    "frog_addon/evolve/run_folder.py": 1,
     "frog_addon/experiment/compare.py": 9,
     "frog_addon/experiment/settings.py": 1,
     "frog_addon/model/files.py": 3,

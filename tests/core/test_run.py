@@ -11,16 +11,10 @@ import numpy as np
 import pytest
 from frogs import assert_same_run, short_frog
 
-from frog_addon.evolve.run import (
-    CHECKPOINT_FILE,
-    RUN_FILE,
-    SPEC_FILE,
-    EvolutionRun,
-    RunFolderError,
-    RunSettings,
-    best_trajectory,
-    history_fitness,
-)
+from frog_addon.evolve.history import history_fitness
+from frog_addon.evolve.run import EvolutionRun, best_trajectory
+from frog_addon.evolve.run_folder import CHECKPOINT_FILE, RUN_FILE, SPEC_FILE, RunFolderError
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.experiment.settings import CompareSettings
 from frog_addon.model import presets
 from frog_addon.optimize.cmaes import CmaesSettings
@@ -465,7 +459,7 @@ def test_resuming_removes_the_temporaries_a_killed_run_left(tmp_path):
 
 
 def test_a_trajectory_is_current_only_for_its_checkpoints_best_network(tmp_path):
-    from frog_addon.evolve.run import trajectory_is_current
+    from frog_addon.evolve.run_folder import trajectory_is_current
     from frog_addon.sim.trajectory import replay, save_trajectory
 
     folder = tmp_path / "run"
@@ -481,7 +475,7 @@ def test_a_trajectory_is_current_only_for_its_checkpoints_best_network(tmp_path)
 
 
 def test_a_run_whose_simulations_all_diverged_says_its_model_is_unstable():
-    from frog_addon.evolve.run import unstable_model_message
+    from frog_addon.evolve.history import unstable_model_message
 
     def history(diverged, best):
         pairs = zip(diverged, best, strict=True)
