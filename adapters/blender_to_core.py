@@ -19,6 +19,7 @@ import mathutils
 
 from ..frog_addon.evolve.run_settings import RunSettings
 from ..frog_addon.model.geometry import canonical_quat
+from ..frog_addon.model.schema import setting_of
 from ..frog_addon.model.spec import (
     AttachmentPoint,
     Body,
@@ -31,7 +32,7 @@ from ..frog_addon.model.spec import (
     WrapCylinder,
 )
 from ..frog_addon.model.validation import Problem
-from ..frog_addon.optimize.esp_settings import MIN_SUBPOP_SIZE
+from ..properties.evolution import EVOLUTION_FIELDS
 
 AXIS_VECTORS = {
     "X": mathutils.Vector((1.0, 0.0, 0.0)),
@@ -58,32 +59,20 @@ def run_settings(scene) -> RunSettings:
     )
 
 
-# The scene's settings outside the model, each with the smallest value the
-# engine takes: (attribute, its label in the panel, the smallest value).
-SETTING_MINIMA = (
-    ("generations", "Generations", 1),
-    ("subpop_size", "Neurons per Subpopulation", MIN_SUBPOP_SIZE),
-    ("trials_per_neuron", "Trials per Neuron", 1),
-    ("hidden_units", "Hidden Units", 1),
-    ("stagnation", "Burst After", 1),
-    ("seed", "Seed", 0),
-    ("threads", "Threads", 0),
-    ("preview_every", "Preview Every", 0),
-)
-
-
 def settings_problems(scene) -> list[Problem]:
     """The scene's evolution settings that the engine would refuse, in the
-    panel's words (the fields never clamp: Validate and Evolve name them)."""
+    panel's words (the fields never clamp: Validate and Evolve name them);
+    each bound is its setting's record's (frog_addon/model/schema.py)."""
     evolution = scene.frog_jump.evolution
     problems = []
-    for attribute, label, smallest in SETTING_MINIMA:
-        if attribute == "subpop_size" and evolution.algorithm != "esp":
+    for attribute, (owner, field) in EVOLUTION_FIELDS.items():
+        info = setting_of(owner, field)
+        if info.low is None or info.algorithm not in ("", evolution.algorithm):
             continue
         value = getattr(evolution, attribute)
-        if value < smallest:
-            problems.append(Problem("evolution", "", f"{label} is {value}; make it at least"
-                                    f" {smallest} (Evolution panel)"))
+        if value < info.low:
+            problems.append(Problem("evolution", "", f"{info.label} is {value}; make it at least"
+                                    f" {info.low:g} (Evolution panel)"))
     if not problems:
         try:
             run_settings(scene)

@@ -10,10 +10,18 @@ from ..frog_addon.model.schema import setting_of
 from .from_schema import enum_property, int_property
 from .registration import pointer_registration
 
-# The RunSettings field of each of the panel's properties that has one.
-RUN_FIELDS = {"algorithm": "algorithm", "generations": "generations",
-              "subpop_size": "subpop_size", "trials_per_neuron": "trials_per_neuron",
-              "hidden_units": "n_hidden", "stagnation": "stagnation_generations", "seed": "seed"}
+# The settings class and field of each of the panel's properties that has one.
+EVOLUTION_FIELDS = {
+    "algorithm": (RunSettings, "algorithm"), "generations": (RunSettings, "generations"),
+    "subpop_size": (RunSettings, "subpop_size"),
+    "trials_per_neuron": (RunSettings, "trials_per_neuron"),
+    "hidden_units": (RunSettings, "n_hidden"),
+    "stagnation": (RunSettings, "stagnation_generations"), "seed": (RunSettings, "seed"),
+    "threads": (SessionSettings, "threads"), "preview_every": (SessionSettings, "preview_every"),
+}
+# Those of them that are RunSettings': property -> field.
+RUN_FIELDS = {name: field for name, (owner, field) in EVOLUTION_FIELDS.items()
+              if owner is RunSettings}
 
 
 def used_by(evolution, name: str) -> bool:
