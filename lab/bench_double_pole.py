@@ -377,9 +377,10 @@ def run_together(runs: dict, on_result=None, **pool_options) -> dict:
     return results
 
 
-def read_results(path: Path, settings: dict) -> dict:
-    """{(algorithm, seed): (to 100,000 steps, to generalising)} of the lines
-    of `path` made with `settings` (budget, fitness, task, network)."""
+def result_lines(path: Path, read) -> dict:
+    """{(algorithm, seed): value} of the JSON lines of `path` (none if it is
+    missing): `read(entry)` gives the line's (key, value), or None to skip it;
+    a line it cannot read ends the bench with an error naming the line."""
     results = {}
     if not path.exists():
         return results
@@ -387,20 +388,31 @@ def read_results(path: Path, settings: dict) -> dict:
         if not line.strip():
             continue
         try:
-            entry = json.loads(line)
-            key = (entry["algorithm"], int(entry["seed"]))
-            counts = (entry["to_100000_steps"], entry["to_generalising"])
-            same = entry.get("protocol") is None and all(  # not an originals-protocol line
-                entry.get(name) == value for name, value in settings.items()
-            )
+            found = read(json.loads(line))
         except (ValueError, KeyError, TypeError) as error:
             raise SystemExit(
                 f"error: {path} line {number} is not a result line of this bench ({error}); "
                 "give another --results file"
             ) from None
-        if same:
-            results[key] = counts
+        if found is not None:
+            key, value = found
+            results[key] = value
     return results
+
+
+def read_results(path: Path, settings: dict) -> dict:
+    """{(algorithm, seed): (to 100,000 steps, to generalising)} of the lines
+    of `path` made with `settings` (budget, fitness, task, network)."""
+
+    def read(entry):
+        key = (entry["algorithm"], int(entry["seed"]))
+        counts = (entry["to_100000_steps"], entry["to_generalising"])
+        same = entry.get("protocol") is None and all(  # not an originals-protocol line
+            entry.get(name) == value for name, value in settings.items()
+        )
+        return (key, counts) if same else None
+
+    return result_lines(path, read)
 
 
 def append_result(path: Path, settings: dict, key, value) -> None:
@@ -545,28 +557,18 @@ def read_original_results(path: Path, budget: int) -> dict:
     """{(algorithm, seed): (episodes to 100,000 steps or None, the champion's
     generalisation starts held or None)} of the originals-protocol lines of
     `path` with this budget."""
-    results = {}
-    if not path.exists():
-        return results
-    for number, line in enumerate(path.read_text().splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            entry = json.loads(line)
-            algorithm = entry["algorithm"]
-            if entry.get("protocol") != "originals" or algorithm not in ORIGINAL_SETUPS:
-                continue
-            if any(entry.get(name) != value
-                   for name, value in original_settings(algorithm, budget).items()):
-                continue
-            results[algorithm, int(entry["seed"])] = (
-                entry["to_100000_steps"], entry["champion_generalisation"])
-        except (ValueError, KeyError, TypeError) as error:
-            raise SystemExit(
-                f"error: {path} line {number} is not a result line of this bench ({error}); "
-                "give another --results file"
-            ) from None
-    return results
+
+    def read(entry):
+        algorithm = entry["algorithm"]
+        if entry.get("protocol") != "originals" or algorithm not in ORIGINAL_SETUPS:
+            return None
+        if any(entry.get(name) != value
+               for name, value in original_settings(algorithm, budget).items()):
+            return None
+        return ((algorithm, int(entry["seed"])),
+                (entry["to_100000_steps"], entry["champion_generalisation"]))
+
+    return result_lines(path, read)
 
 
 def read_programs(seeds: range | None = None, path: Path = ORIGINALS_FILE) -> dict:
