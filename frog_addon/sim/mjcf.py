@@ -346,7 +346,7 @@ def _measure(spec: FrogSpec, probe: mujoco.MjModel) -> Measured:
     data.qpos[:] = qpos
     mujoco.mj_forward(probe, data)
     if spec.environment.place_on_ground:
-        lowest = _lowest_point_z(probe, data)
+        lowest = lowest_point_z(probe, data)
         root_adr = probe.joint(names.ROOT_JOINT).qposadr[0]
         qpos[root_adr + 2] -= lowest
         data.qpos[:] = qpos
@@ -428,7 +428,7 @@ def _muscle_lines_about(spec, probe, data, dof, natural, envelope) -> tuple[Serv
     return ServoLine(*sums[True]), ServoLine(*sums[False])
 
 
-def _lowest_point_z(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+def lowest_point_z(model: mujoco.MjModel, data: mujoco.MjData) -> float:
     """The lowest point of all body geoms (ellipsoids) in world z."""
     lowest = math.inf
     for geom in range(model.ngeom):

@@ -130,7 +130,7 @@ class World(ReaderState):
                 data = mujoco.MjData(m)
                 data.qpos[:] = m.key_qpos[key]
                 mujoco.mj_forward(m, data)
-                place = abs(mjcf._lowest_point_z(m, data)) < 1e-12
+                place = abs(mjcf.lowest_point_z(m, data)) < 1e-12
         return Environment(
             gravity_m_s2=float(max(0.0, -gravity[2])), friction=friction, control_step_s=control,
             substeps=substeps, place_on_ground=place,
