@@ -164,6 +164,34 @@ def default_thread_count() -> int:
         return os.cpu_count() or 1
 
 
+class Evaluator:
+    """What EvolutionRun asks of the evaluator a backend makes (BatchEvaluator
+    here, ray_backend.RayEvaluator): the networks' shape for a hidden layer's
+    size, and a generation's fitnesses. A subclass sets `io` and implements
+    _evaluate."""
+
+    io: ControlIO
+
+    def network_shape(self, n_hidden: int) -> NetworkShape:
+        return self.io.network_shape(n_hidden)
+
+    def evaluate(
+        self,
+        genomes: np.ndarray,
+        n_hidden: int | None = None,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> EvaluationResult | None:
+        """Fitness of each network of neuron genomes (N, H, L), of n_hidden
+        (default H) hidden neurons; None if should_stop, polled while the
+        networks run, said stop."""
+        genomes = np.asarray(genomes, dtype=np.float64)
+        return self._evaluate(genomes, genomes.shape[1] if n_hidden is None else n_hidden,
+                              should_stop)
+
+    def _evaluate(self, genomes: np.ndarray, n_hidden: int, should_stop) -> EvaluationResult | None:
+        raise NotImplementedError
+
+
 @dataclass(frozen=True)
 class LocalBackend:
     """Evaluation on this machine's cores (the default); ray_backend.RayBackend is
@@ -173,7 +201,7 @@ class LocalBackend:
         return BatchEvaluator(compiled, symmetric, nthread)
 
 
-class BatchEvaluator:
+class BatchEvaluator(Evaluator):
     """Evaluates generations of networks for one compiled frog (see module docstring)."""
 
     def __init__(self, compiled: CompiledFrog, symmetric: bool = True, nthread: int = 0):
@@ -188,9 +216,6 @@ class BatchEvaluator:
     def description(self) -> str:
         return f"{self.nthread} threads"
 
-    def network_shape(self, n_hidden: int) -> NetworkShape:
-        return self.io.network_shape(n_hidden)
-
     def batch_for(self, nsim: int) -> mujoco_batch.Batch:
         """The persistent batch that evaluates `nsim` networks at once: the one
         the last evaluation of as many used (its bound arrays hold that
@@ -201,15 +226,8 @@ class BatchEvaluator:
             self._batch = mujoco_batch.Batch(self.model, nsim, self.nthread, persistent=True)
         return self._batch
 
-    def evaluate(
-        self,
-        genomes: np.ndarray,
-        n_hidden: int | None = None,
-        should_stop: Callable[[], bool] | None = None,
-    ) -> EvaluationResult | None:
-        """Fitness of each network of ESP neuron genomes (N, H, L); None if stopped."""
-        genomes = np.asarray(genomes, dtype=np.float64)
-        shape = self.network_shape(genomes.shape[1] if n_hidden is None else n_hidden)
+    def _evaluate(self, genomes: np.ndarray, n_hidden: int, should_stop) -> EvaluationResult | None:
+        shape = self.network_shape(n_hidden)
         networks = ElmanNetworks.from_neuron_genomes(shape, genomes, self.io.output_kind)
         n = networks.n_networks
         batch = self.batch_for(n)

@@ -49,7 +49,6 @@ import re
 import sys
 import time
 from collections import deque
-from collections.abc import Callable
 from dataclasses import dataclass
 from hashlib import sha256
 
@@ -57,7 +56,7 @@ import mujoco
 import numpy as np
 
 from ..model.spec import spec_from_json, spec_to_json
-from .evaluation import BatchEvaluator, ControlIO, EvaluationResult
+from .evaluation import BatchEvaluator, ControlIO, EvaluationResult, Evaluator
 from .mjcf import build_model
 from .ray_cluster import (
     ACTOR_FAULTS,
@@ -178,8 +177,8 @@ class RayBackend:
         return RayEvaluator(spec, compiled, symmetric, self)
 
 
-class RayEvaluator:
-    """Evaluates generations on Ray actors; the interface of BatchEvaluator."""
+class RayEvaluator(Evaluator):
+    """Evaluates generations on Ray actors, as BatchEvaluator does here."""
 
     def __init__(self, spec, compiled, symmetric: bool, backend: RayBackend):
         require_ray()
@@ -232,9 +231,6 @@ class RayEvaluator:
     def actor_handles(self) -> list:
         """The live actors' handles (a test kills one with ray.kill)."""
         return [actor for actor in self._actors if actor is not None]
-
-    def network_shape(self, n_hidden: int):
-        return self.io.network_shape(n_hidden)
 
     def chunk_size_for(self, n_networks: int) -> int:
         return self.backend.chunk_size or max(1, math.ceil(n_networks / self.n_actors))
@@ -311,15 +307,8 @@ class RayEvaluator:
 
     # -- a generation -----------------------------------------------------------
 
-    def evaluate(
-        self,
-        genomes: np.ndarray,
-        n_hidden: int | None = None,
-        should_stop: Callable[[], bool] | None = None,
-    ) -> EvaluationResult | None:
-        """Fitness of each network of neuron genomes (N, H, L); None if stopped."""
-        genomes = np.ascontiguousarray(genomes, dtype=np.float64)
-        n_hidden = genomes.shape[1] if n_hidden is None else n_hidden
+    def _evaluate(self, genomes: np.ndarray, n_hidden: int, should_stop) -> EvaluationResult | None:
+        genomes = np.ascontiguousarray(genomes)  # its chunks of rows go out as they are
         bounds = chunk_bounds(len(genomes), self.chunk_size_for(len(genomes)))
         pending = deque(range(len(bounds)))
         attempts = [0] * len(bounds)
