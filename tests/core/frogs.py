@@ -3,6 +3,7 @@
 import numpy as np
 
 from frog_addon.evolve.run import EvolutionRun
+from frog_addon.evolve.run_settings import RunSettings
 from frog_addon.model import presets
 from frog_addon.model.spec import (
     AttachmentPoint,
@@ -29,6 +30,14 @@ def replayed_run(folder, settings, generations):
     run.run(max_generations=generations)
     run.replay_best()
     return run.folder
+
+
+def small_run(**changes) -> RunSettings:
+    """A skeleton run small enough for a test (4 hidden neurons, 4 per
+    subpopulation, a burst after 2 stagnant generations); `changes` set the
+    rest (its generations, seed, trials)."""
+    return RunSettings(mode="skeleton", n_hidden=4, subpop_size=4, stagnation_generations=2,
+                       **changes)
 
 
 def straight_arm(wraps=()):

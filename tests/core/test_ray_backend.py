@@ -31,7 +31,7 @@ import pytest
 # Both venvs' requirements pin Ray: a missing Ray is a broken set-up (run
 # `make setup`), so the import fails this module instead of skipping it.
 import ray
-from frogs import assert_same_run, comparable, short_frog
+from frogs import assert_same_run, comparable, short_frog, small_run
 from ray._private import ray_constants
 
 from frog_addon.evolve.run import EvolutionRun
@@ -44,15 +44,7 @@ from frog_addon.sim.ray_backend import RayBackend, chunk_bounds
 from frog_addon.sim.ray_cluster import connect, runtime_environment
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-SMALL = RunSettings(
-    mode="skeleton",
-    n_hidden=4,
-    generations=3,
-    seed=5,
-    subpop_size=4,
-    trials_per_neuron=3,
-    stagnation_generations=2,
-)
+SMALL = small_run(generations=3, seed=5, trials_per_neuron=3)
 
 
 

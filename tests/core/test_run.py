@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from frogs import assert_same_run, short_frog
+from frogs import assert_same_run, short_frog, small_run
 
 from frog_addon.evolve.history import history_fitness
 from frog_addon.evolve.run import EvolutionRun, best_trajectory
@@ -22,15 +22,7 @@ from frog_addon.optimize.cosyne import CosyneSettings
 from frog_addon.optimize.esp import EspSettings
 from frog_addon.sim.trajectory import TRAJECTORY_JSON, replay
 
-SMALL = RunSettings(
-    mode="skeleton",
-    n_hidden=4,
-    generations=6,
-    seed=3,
-    subpop_size=4,
-    trials_per_neuron=2,
-    stagnation_generations=2,
-)
+SMALL = small_run(generations=6, seed=3, trials_per_neuron=2)
 
 
 @pytest.fixture(scope="module")
