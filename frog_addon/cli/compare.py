@@ -80,7 +80,7 @@ def add_subcommands(commands) -> None:
 
 
 def _run_tasks(arguments):
-    """A connected ray_backend.RayRunTasks for --runs-as-tasks, else None."""
+    """A connected experiment.ray_tasks.RayRunTasks for --runs-as-tasks, else None."""
     if not arguments.runs_as_tasks:
         return None
     if arguments.backend != "ray":

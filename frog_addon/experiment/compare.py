@@ -119,7 +119,7 @@ class Comparison:
         self.nthread = nthread
         # where each run's generations are evaluated (evolve/run.py); never changes results
         self.backend = backend
-        # ray_backend.RayRunTasks: every run one Ray task, all at once (None: one
+        # ray_tasks.RayRunTasks: every run one Ray task, all at once (None: one
         # after another here); never changes results either
         self.run_tasks = run_tasks
         if run_tasks is not None and backend is not None:
@@ -203,7 +203,7 @@ class Comparison:
 
     def check_feasible(self) -> None:
         """CompareError unless every mode's model builds and its runs fit this
-        machine (evolve.run.check_resources): checked before compare.json is
+        machine (evolve.resources.check_resources): checked before compare.json is
         written, so a refused comparison leaves nothing to refuse the next."""
         if self._feasible:
             return
