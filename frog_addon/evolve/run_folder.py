@@ -112,7 +112,10 @@ def read_checked_json(path: Path, kind: str) -> dict:
         "checkpoint": ("the run's checkpoint", CHECKPOINT_FORMAT),
     }[kind]
     document = read_json(path, what)
-    _check_format(path, document, expected_format, kind)
+    try:
+        files.check_format(path, document, expected_format, READABLE_VERSIONS, kind)
+    except files.FileFormatError as error:
+        raise RunFolderError(str(error)) from None
     newer = [name for name in VERSION_2_FIELDS[kind] if name in document]
     if document["version"] == 1 and newer:
         raise RunFolderError(
@@ -126,19 +129,6 @@ def read_checked_json(path: Path, kind: str) -> dict:
         except files.FileFormatError as error:
             raise RunFolderError(str(error)) from None
     return document
-
-
-def _check_format(path: Path, document: dict, expected: str, what: str) -> None:
-    """Refuse a file that is not ours, or of another format version."""
-    if document.get("format") != expected:
-        raise RunFolderError(
-            f"{path}: not a frog_addon {what} (format {document.get('format')!r})"
-        )
-    if document.get("version") not in READABLE_VERSIONS:
-        raise RunFolderError(
-            f"{path}: {what} format version {document.get('version')!r} is not one of "
-            f"{READABLE_VERSIONS}"
-        )
 
 
 def check_new_run_folder(folder) -> None:

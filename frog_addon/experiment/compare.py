@@ -537,13 +537,8 @@ def read_compare_file(path: Path) -> dict:
     what = "the comparison's settings and invocations"
     try:
         document = files.read_json(path, what)
-        if document.get("format") != COMPARE_FORMAT:
-            raise CompareError(f"{path}: not a frog_addon comparison; choose another --out")
-        if document.get("version") not in READABLE_COMPARE_VERSIONS:
-            raise CompareError(
-                f"{path}: comparison format version {document.get('version')!r} is not one of "
-                f"{READABLE_COMPARE_VERSIONS} (made by another version of frog_addon)"
-            )
+        files.check_format(path, document, COMPARE_FORMAT, READABLE_COMPARE_VERSIONS,
+                           "comparison", advice="choose another --out")
         if document["version"] == 1 and "sha256" in document:
             raise CompareError(
                 f"{path}: says format version 1 but has a sha256, which only version 2 files "

@@ -275,6 +275,22 @@ def read_checked_json(path, what: str) -> dict:
     return verified(path, read_json(path, what), what)
 
 
+def check_format(path, document: dict, expected: str, versions: tuple[int, ...], what: str,
+                 advice: str = "") -> None:
+    """FileFormatError unless `document` (read from `path`) is a frog_addon
+    `what` of format `expected` in one of `versions`; `advice` ends the message."""
+    advice = f"; {advice}" if advice else ""
+    if document.get("format") != expected:
+        raise FileFormatError(
+            f"{path}: not a frog_addon {what} (format {document.get('format')!r}){advice}"
+        )
+    if document.get("version") not in versions:
+        raise FileFormatError(
+            f"{path}: {what} format version {document.get('version')!r} is not one of "
+            f"{versions}{advice}"
+        )
+
+
 def verified(path, document: dict, what: str) -> dict:
     """`document` (read from `path`) without its "sha256", which must match its content."""
     document = dict(document)

@@ -43,7 +43,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.files import FileFormatError
+from ..model.files import (
+    FileFormatError,
+    check_format,
+    make_parent_folder,
+    read_json,
+    sha256_of,
+    verified,
+    write_checked_json,
+    write_npz,
+)
 from ..sim.old_folders import TRAJECTORY_ARRAYS_SINCE_V2
 
 TRAJECTORY_FORMAT = "frog_addon.trajectory"
@@ -226,8 +235,6 @@ def save_trajectory(trajectory: Trajectory, path) -> tuple[Path, Path]:
     """Write trajectory.json + trajectory.npz into a folder (or next to a given
     .json/.npz path), each atomically (files.py); the .json records the SHA-256
     of the .npz and of its own content."""
-    from ..model.files import make_parent_folder, sha256_of, write_checked_json, write_npz
-
     json_path, npz_path = _paths(path)
     for target in (json_path, npz_path):
         if target.is_dir():
@@ -262,22 +269,14 @@ def save_trajectory(trajectory: Trajectory, path) -> tuple[Path, Path]:
 def read_trajectory_meta(path) -> dict:
     """trajectory.json's content (a run folder or the .json/.npz path), its
     format checked; TrajectoryFormatError otherwise."""
-    from ..model.files import read_json, verified
-
     json_path, _ = _paths(path)
     if not json_path.exists() and json_path.parent.is_dir():
         raise TrajectoryFormatError(f"{json_path}: missing; replay the run first")
     try:
         meta = read_json(json_path, "a trajectory")
+        check_format(json_path, meta, TRAJECTORY_FORMAT, READABLE_VERSIONS, "trajectory")
     except FileFormatError as error:
         raise TrajectoryFormatError(str(error)) from None
-    if meta.get("format") != TRAJECTORY_FORMAT:
-        raise TrajectoryFormatError(f"{json_path}: not a frog_addon trajectory")
-    if meta.get("version") not in READABLE_VERSIONS:
-        raise TrajectoryFormatError(
-            f"{json_path}: trajectory version {meta.get('version')!r} is not one of "
-            f"{READABLE_VERSIONS}"
-        )
     newer = [name for name in ("sha256", "genome_sha256", "arrays_sha256") if name in meta]
     if meta["version"] < 3 and newer:
         raise TrajectoryFormatError(
@@ -295,8 +294,6 @@ def read_trajectory_meta(path) -> dict:
 
 def load_trajectory(path) -> Trajectory:
     """Read a trajectory saved by save_trajectory (a run folder or the .json/.npz path)."""
-    from ..model.files import sha256_of
-
     json_path, npz_path = _paths(path)
     meta = read_trajectory_meta(json_path)
     newer = TRAJECTORY_ARRAYS_SINCE_V2 if meta["version"] >= 2 else ()

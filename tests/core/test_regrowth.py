@@ -148,7 +148,7 @@ NESTED_IMPORTS = {
     "frog_addon/optimize/algorithms.py": 1,
     "frog_addon/sim/metrics.py": 2,
     "frog_addon/sim/old_folders.py": 1,
-    "frog_addon/sim/trajectory.py": 6,
+    "frog_addon/sim/trajectory.py": 3,
     "frog_addon/sim/warp_backend.py": 1,
     "operators/analysis.py": 2,
     "operators/bake.py": 5,
