@@ -76,6 +76,8 @@ class RunFolderError(files.FileFormatError):
 
 @dataclass
 class Checkpoint:
+    """What a run goes on from: its algorithm's state and its history."""
+
     optimizer: object  # algorithms.Esp, Cosyne or Cmaes
     history: list[dict] = field(default_factory=list)
     file_sha256: str | None = None
