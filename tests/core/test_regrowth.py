@@ -56,7 +56,7 @@ def test_no_product_module_is_over_the_limit_or_grows_past_its_record():
 # in more than TOO_COMMON places is an idiom, not a copy.
 DUPLICATE_LINES = 6
 TOO_COMMON = 8
-DUPLICATE_PAIRS = 1
+DUPLICATE_PAIRS = 0
 
 
 def import_lines(source: str) -> set[int]:
