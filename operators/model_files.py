@@ -11,7 +11,14 @@ from bpy.props import EnumProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..adapters import blender_to_core
-from ..frog_addon.model.spec import SpecFormatError, load_spec, save_spec
+from ..frog_addon.model.schema import setting_of
+from ..frog_addon.model.spec import (
+    CONTROL_MODE_CHOICES,
+    FrogSpec,
+    SpecFormatError,
+    load_spec,
+    save_spec,
+)
 from ..frog_addon.model.validation import errors
 from .authoring import UNDOABLE, build_into_scene
 from .problems import (
@@ -81,12 +88,8 @@ class FROG_OT_export_mjcf(bpy.types.Operator, ExportHelper):
     filename_ext = ".xml"
     filter_glob: StringProperty(default="*.xml", options={"HIDDEN"})
     mode: EnumProperty(
-        name="Control",
-        items=(
-            ("SCENE", "Scene's", "The scene's control mode"),
-            ("muscle", "Muscle", "Virtual muscles drive the frog"),
-            ("skeleton", "Skeleton", "Servos on the joints drive the frog"),
-        ),
+        name=setting_of(FrogSpec, "control_mode").label,
+        items=(("SCENE", "Scene's", "The scene's control mode"), *CONTROL_MODE_CHOICES),
         default="SCENE",
     )
 

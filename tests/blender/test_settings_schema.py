@@ -10,6 +10,8 @@ scene unit is the core's metre."""
 import importlib
 import math
 
+import bpy
+
 # How a property stands for its field:
 DIRECT = "the field one to one"
 UNSET_IS_ZERO = "an optional number whose None is 0 in Blender"
@@ -256,3 +258,17 @@ def test_the_evolution_panel_lists_only_the_chosen_algorithms_options(addon):
         shown = panel.shown_settings(evolution)
         assert shown == tuple(n for n in panel.LISTED_SETTINGS if n not in esp_only), algorithm
         assert panel.hidden_note(evolution) == f"{label} uses its own settings; ESP's do not apply"
+
+
+def test_the_operators_options_of_a_setting_take_its_choices(addon):
+    # Export MJCF's control: the scene's, or one of the record's modes
+    spec = _core(addon, "model.spec")
+    prop = bpy.ops.frog.export_mjcf.get_rna_type().properties["mode"]
+    info = _core(addon, "model.schema").setting_of(spec.FrogSpec, "control_mode")
+    assert prop.name == info.label and prop.default == "SCENE"
+    assert _choices(prop)[1:] == info.choices
+    # Create Paper Frog: every preset the command line's --preset takes
+    variants = _core(addon, "sim.variants")
+    prop = bpy.ops.frog.create_paper_frog.get_rna_type().properties["preset"]
+    assert [item.identifier for item in prop.enum_items] == list(variants.PRESETS)
+    assert prop.default == variants.DEFAULT_PRESET
