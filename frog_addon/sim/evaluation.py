@@ -166,9 +166,9 @@ def default_thread_count() -> int:
 
 class Evaluator:
     """What EvolutionRun asks of the evaluator a backend makes (BatchEvaluator
-    here, ray_backend.RayEvaluator): the networks' shape for a hidden layer's
-    size, and a generation's fitnesses. A subclass sets `io` and implements
-    _evaluate."""
+    here, ray_backend.RayEvaluator, warp_backend.WarpEvaluator): the networks'
+    shape for a hidden layer's size, and a generation's fitnesses. A subclass
+    sets `io` and implements _evaluate."""
 
     io: ControlIO
 

@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 from .controller import split_neuron_genomes
-from .evaluation import DIVERGED_FITNESS, ControlIO, EvaluationResult
+from .evaluation import DIVERGED_FITNESS, ControlIO, EvaluationResult, Evaluator
 from .mjcf import CompiledFrog
 
 log = logging.getLogger(__name__)
@@ -94,8 +94,9 @@ class WarpBackend:
         return WarpEvaluator(compiled, symmetric, device=self.device)
 
 
-class WarpEvaluator:
-    """BatchEvaluator's interface (evaluate, network_shape, description) on MuJoCo Warp."""
+class WarpEvaluator(Evaluator):
+    """The evaluator's interface (evaluation.Evaluator: evaluate, network_shape;
+    and a description) on MuJoCo Warp."""
 
     # The best network's replay (trajectory.replay, what Blender bakes) runs
     # on MuJoCo on the CPU, so its fitness is near this backend's, not equal.
@@ -131,9 +132,6 @@ class WarpEvaluator:
     def description(self) -> str:
         return f"MuJoCo Warp on {self.device.alias}"
 
-    def network_shape(self, n_hidden: int):
-        return self.io.network_shape(n_hidden)
-
     def _data_for(self, nworld: int):
         if self._data is None or self._nworld != nworld:
             mjm = self.compiled.model
@@ -145,11 +143,9 @@ class WarpEvaluator:
             self._nworld = nworld
         return self._data
 
-    def evaluate(self, genomes, n_hidden=None, should_stop=None) -> EvaluationResult | None:
-        """Fitness of each network of ESP neuron genomes (N, H, L); None if stopped."""
+    def _evaluate(self, genomes, n_hidden, should_stop) -> EvaluationResult | None:
         wp, mjw, kernels = self._wp, self._mjw, self._kernels
-        genomes = np.asarray(genomes, dtype=np.float64)
-        shape = self.network_shape(genomes.shape[1] if n_hidden is None else n_hidden)
+        shape = self.network_shape(n_hidden)
         w_in, w_rec, w_out = split_neuron_genomes(shape, genomes)
         n = genomes.shape[0]
         layout, io = self.layout, self.io
