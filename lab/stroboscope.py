@@ -1,6 +1,6 @@
 """A stroboscopic picture of example runs' episodes, rendered in Blender.
 
-    .venv-bpy45/bin/python -m lab.stroboscope --every 8 --out docs/results/stroboscope.png \
+    .venv-bpy45/bin/python -m lab.stroboscope --every 8 --out docs/results/paper10/stroboscope.png \
         examples/runs/paper-skeleton examples/runs/paper-muscle
 
 Each example is replayed (checked against its recorded fitness, bit for
