@@ -1,6 +1,7 @@
 """The example runs the add-on ships (examples/runs/): the muscle and the
 skeleton frog of the seeds that were each mode's best in docs/results.md's
-reproduction (seeds 1-10), evolved again with the same command on the joints
+10-seed reproduction on MuJoCo's own joint limits (docs/results/paper10/),
+evolved again with the same command on the joints
 that hold their limits (docs/model.md, "Joint limits"); and the jumping
 muscle frog of docs/results.md's physics test (evolved under the 8722dd5
 physics), which jumps repeatedly on the shipped physics too. Each replays to
@@ -22,7 +23,7 @@ from frog_addon.sim.metrics import RANGE_EXCESS_BOUND_RAD, beyond_range, episode
 from frog_addon.sim.physics_options import joint_limits, substeps
 from frog_addon.sim.variants import preset
 
-TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "table.csv"
+TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "paper10" / "table.csv"
 EXPECTED = {"paper-muscle": "muscle", "paper-skeleton": "skeleton"}
 
 
@@ -67,7 +68,7 @@ def test_a_shipped_example_replays_as_recorded_and_is_its_modes_best_seed_evolve
     assert trajectory.fitness == example.fitness
     # the seed of the mode's best row of the reproduction, by its command
     rows = [row for row in table_rows() if row["mode"] == mode]
-    assert len(rows) == 10, "the table holds seeds 1-10 per mode (docs/results.md)"
+    assert len(rows) == 10, "the table holds seeds 1-10 per mode (docs/results/paper10)"
     best = min(rows, key=lambda row: float(row["cumulative_distance_m"]))
     seed = example.settings.seed
     assert int(best["seed"]) == seed
