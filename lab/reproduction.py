@@ -8,7 +8,8 @@ algorithm, the same budget in episodes):
     python -m lab.reproduction reports/esp20 reports/cosyne10 --out docs/results/paper20
 
 writes OUT/table.csv (one row per finished run: algorithm, mode, seed, final
-fitness, forward distance, jumps, the gait, episodes to the gait's level) and
+fitness, forward distance, jumps, the gait, the torso's turns (root_turns),
+episodes to the gait's level) and
 prints the markdown of docs/results.md: per algorithm and mode the final
 fitness, forward distance, jumps, the gait rate and the episodes to the gait;
 per algorithm the modes compared (exact Mann-Whitney p, the difference in
@@ -31,6 +32,8 @@ import statistics
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from frog_addon.experiment.compare import COMPARE_FILE, Comparison, read_compare_file
 from frog_addon.experiment.report import interval_text
 from frog_addon.experiment.settings import MODES, CompareError, CompareSettings
@@ -46,19 +49,35 @@ from lab.algorithm_comparison import GAIT_FITNESS_M, episodes_to, write_table
 
 COLUMNS = (
     "algorithm", "mode", "seed", "generations", "episodes", "cumulative_distance_m",
-    "forward_distance_m", "jumps", "gait", "episodes_to_gait_level", "evolution_s",
+    "forward_distance_m", "jumps", "gait", "root_turns", "episodes_to_gait_level", "evolution_s",
 )  # fmt: skip
 
 
+def root_turns(quaternions_wxyz) -> float:
+    """How many whole turns the root body (the frog's torso) rolled over
+    forwards or backwards in an episode: its net rotation about the world's
+    lateral (y) axis, from its (frames, 4) orientations, in turns (360
+    degrees). A frog that jumps or bounds stays upright (well under 1); one
+    that tumbles end over end turns once per somersault."""
+    w, x, y, z = np.asarray(quaternions_wxyz, dtype=float).T
+    forward_x, forward_z = 1 - 2 * (y * y + z * z), 2 * (x * z - w * y)  # the body's x axis
+    pitch = np.unwrap(np.arctan2(-forward_z, forward_x))
+    return float(abs(pitch[-1] - pitch[0]) / (2 * np.pi))
+
+
 def load(folder: Path):
-    """(settings, [(RunRow, history)], missing) of one report of both modes."""
+    """(settings, [(RunRow, history)], missing, {(mode, seed): root turns}) of
+    one report of both modes."""
     document = read_compare_file(folder / COMPARE_FILE)
     settings = CompareSettings.from_json(document["settings"])
     if set(settings.modes) != set(MODES):
         raise CompareError(f"{folder}: made with modes {list(settings.modes)}; "
                            "give reports of both modes (compare without --mode)")
-    rows, histories, _, missing = Comparison(folder, settings, log=lambda _: None).collect()
-    return settings, [(row, histories[(row.mode, row.seed)]) for row in rows], missing
+    rows, histories, trajectories, missing = Comparison(
+        folder, settings, log=lambda _: None).collect()
+    turns = {key: root_turns(trajectory.body_quaternion_wxyz[:, 0])
+             for key, trajectory in trajectories.items()}
+    return settings, [(row, histories[(row.mode, row.seed)]) for row in rows], missing, turns
 
 
 def level_separates(runs: list, level: float) -> bool:
@@ -67,8 +86,10 @@ def level_separates(runs: list, level: float) -> bool:
                for row, _ in runs)
 
 
-def mode_line(algorithm: str, mode: str, runs: list, level: float | None) -> str:
-    """The markdown row of one algorithm's runs of one mode."""
+def mode_line(algorithm: str, mode: str, runs: list, level: float | None,
+              turns: list[float]) -> str:
+    """The markdown row of one algorithm's runs of one mode; `turns`, each
+    run's root turns."""
     rows = [row for row, _ in runs]
     fitness = [row.cumulative_distance_m for row in rows]
     gaits = sum(row.jumps >= GAIT_JUMPS for row in rows)
@@ -85,7 +106,8 @@ def mode_line(algorithm: str, mode: str, runs: list, level: float | None) -> str
         f"| {algorithm} | {mode} | {len(rows)} | {statistics.median(fitness):.1f} | "
         f"{statistics.mean(fitness):.1f} ± {spread:.1f} | "
         f"{statistics.mean(row.forward_distance_m for row in rows):.2f} | "
-        f"{statistics.mean(row.jumps for row in rows):.1f} | {gaits} of {len(rows)} | {reached} |"
+        f"{statistics.mean(row.jumps for row in rows):.1f} | {gaits} of {len(rows)} | "
+        f"{sum(turn >= 1 for turn in turns)} of {len(rows)} | {reached} |"
     )
 
 
@@ -121,14 +143,14 @@ def algorithms_line(mode: str, first: str, second: str, runs: dict) -> str:
     )
 
 
-def table_row(algorithm: str, level: float | None, row, history) -> dict:
+def table_row(algorithm: str, level: float | None, row, history, turns: float) -> dict:
     to_level = None if level is None else episodes_to(history, level)
     return {
         "algorithm": algorithm, "mode": row.mode, "seed": row.seed,
         "generations": row.generations, "episodes": row.evaluations,
         "cumulative_distance_m": f"{row.cumulative_distance_m:.3f}",
         "forward_distance_m": f"{row.forward_distance_m:.3f}", "jumps": row.jumps,
-        "gait": "yes" if row.jumps >= GAIT_JUMPS else "no",
+        "gait": "yes" if row.jumps >= GAIT_JUMPS else "no", "root_turns": f"{turns:.1f}",
         "episodes_to_gait_level": "" if level is None else "never" if to_level is None
         else to_level,
         "evolution_s": f"{row.evolution_s:.0f}",
@@ -144,10 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     arguments = parser.parse_args(argv)
 
     table, runs = [], {}  # runs: {algorithm: {mode: [(RunRow, history)]}}
-    levels = {}
+    levels, turns = {}, {}  # turns: {algorithm: {(mode, seed): root turns}}
     for folder in arguments.reports:
         try:
-            settings, finished, missing = load(folder)
+            settings, finished, missing, run_turns = load(folder)
         except CompareError as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
@@ -161,9 +183,11 @@ def main(argv: list[str] | None = None) -> int:
         shipped = (settings.preset, settings.episode_steps) == ("paper", None)
         level = levels[settings.algorithm] = arguments.gait_level if shipped else None
         by_mode = runs[settings.algorithm] = {mode: [] for mode in MODES}
+        turns[settings.algorithm] = run_turns
         for row, history in finished:
             by_mode[row.mode].append((row, history))
-            table.append(table_row(settings.algorithm, level, row, history))
+            table.append(table_row(settings.algorithm, level, row, history,
+                                   run_turns[(row.mode, row.seed)]))
     if not table:
         print("error: no finished run in the reports given; run compare first", file=sys.stderr)
         return 2
@@ -171,13 +195,14 @@ def main(argv: list[str] | None = None) -> int:
     write_table(table, COLUMNS, arguments.out)
 
     print(f"| algorithm | mode | runs | final fitness (m), median | mean ± sd | forward (m), "
-          f"mean | jumps, mean | the gait (>= {GAIT_JUMPS} jumps) | episodes to the gait's "
-          "level, median |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          f"mean | jumps, mean | the gait (>= {GAIT_JUMPS} jumps) | rolled over (root turned "
+          ">= once) | episodes to the gait's level, median |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for algorithm, by_mode in runs.items():
         for mode in ("muscle", "skeleton"):
             if by_mode[mode]:
-                print(mode_line(algorithm, mode, by_mode[mode], levels[algorithm]))
+                mode_turns = [turns[algorithm][(mode, row.seed)] for row, _ in by_mode[mode]]
+                print(mode_line(algorithm, mode, by_mode[mode], levels[algorithm], mode_turns))
     print()
     print("| algorithm | runs, muscle + skeleton | Mann-Whitney p | difference in median "
           "fitness (m), muscle - skeleton [95 % CI] | Cliff's delta [95 % CI] | "

@@ -3,6 +3,7 @@ table and the statistics' tables; other reports are refused with an error."""
 
 import csv
 
+import numpy as np
 import pytest
 
 from frog_addon.cli import main as cli
@@ -35,10 +36,26 @@ def test_two_reports_make_one_row_per_run_and_every_table(reports, capsys):
     for row in rows:
         assert row["gait"] == ("yes" if int(row["jumps"]) >= reproduction.GAIT_JUMPS else "no")
         assert row["episodes_to_gait_level"] == ""  # not the shipped frog's 200-step episode
+        assert float(row["root_turns"]) >= 0
     printed = capsys.readouterr().out
     for line in ("| esp | muscle | 2 |", "| cosyne | skeleton | 2 |", "| esp | 2 + 2 |",
                  "| cosyne | 2 + 2 |", "| muscle | esp ", "| skeleton | esp "):
         assert line in printed
+
+
+def about(axis, angles_rad):
+    """(frames, 4) quaternions wxyz of rotations about a unit axis."""
+    half = np.asarray(angles_rad) / 2
+    return np.column_stack([np.cos(half), *(np.sin(half)[None, :] * np.array(axis)[:, None])])
+
+
+def test_root_turns_count_somersaults_not_yaw_or_rocking():
+    angles = np.linspace(0, 4 * np.pi, 201)  # two whole turns over 200 frames
+    assert reproduction.root_turns(about((0, 1, 0), angles)) == pytest.approx(2.0)
+    assert reproduction.root_turns(about((0, 1, 0), -angles)) == pytest.approx(2.0)  # backwards
+    assert reproduction.root_turns(about((0, 0, 1), angles)) == pytest.approx(0.0, abs=1e-9)
+    rocking = 0.6 * np.sin(np.linspace(0, 12 * np.pi, 201))  # pitching up and down, 34 degrees
+    assert reproduction.root_turns(about((0, 1, 0), rocking)) < 0.01
 
 
 def run(fitness, jumps, history_best):
@@ -51,12 +68,12 @@ def run(fitness, jumps, history_best):
 def test_the_episodes_to_the_gait_are_read_only_where_the_level_separates_the_gait():
     gait, stuck = run(780.0, 11, [950.0, 870.0, 780.0]), run(910.0, 1, [950.0, 930.0, 910.0])
     assert reproduction.level_separates([gait, stuck], 880.0)
-    assert reproduction.mode_line("esp", "muscle", [gait, stuck], 880.0).endswith(
-        "| 1 of 2 | 200 (1 runs) |")
+    assert reproduction.mode_line("esp", "muscle", [gait, stuck], 880.0, [0.1, 2.0]).endswith(
+        "| 1 of 2 | 1 of 2 | 200 (1 runs) |")
     low_without_gait = run(800.0, 1, [950.0, 800.0, 800.0])
     assert not reproduction.level_separates([gait, low_without_gait], 880.0)
     assert "not readable" in reproduction.mode_line("esp", "muscle",
-                                                    [gait, low_without_gait], 880.0)
+                                                    [gait, low_without_gait], 880.0, [0.0, 0.0])
 
 
 def test_a_report_of_one_mode_a_second_report_of_an_algorithm_or_none_is_an_error(
