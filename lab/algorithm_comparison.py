@@ -68,17 +68,33 @@ def episodes_to(history: list[dict], level: float) -> int | None:
     return None
 
 
+def gait_runs(rows) -> int:
+    """How many of the runs' best networks have the gait."""
+    return sum(row.jumps >= GAIT_JUMPS for row in rows)
+
+
+def fitness_spread(fitness: list[float]) -> float:
+    """The sample standard deviation (0 for one run)."""
+    return statistics.stdev(fitness) if len(fitness) > 1 else 0.0
+
+
+def median_episodes_text(found: list[int]) -> str:
+    """'2,400 (13 runs)': the median episodes to the gait's level of the runs
+    that reached it, or 'never'."""
+    return f"{statistics.median(found):,.0f} ({len(found)} runs)" if found else "never"
+
+
 def summary_line(algorithm: str, runs: list) -> str:
     """The markdown row of one algorithm's runs [(RunRow, level, episodes to it)]."""
     rows = [row for row, _, _ in runs]
     fitness = [row.cumulative_distance_m for row in rows]
-    gaits = sum(row.jumps >= GAIT_JUMPS for row in rows)
+    gaits = gait_runs(rows)
     found = [count for _, level, count in runs if level is not None and count is not None]
     if any(level is None for _, level, _ in runs):
         reached = "n/a (not the shipped frog's episode)"
     else:
-        reached = f"{statistics.median(found):,.0f} ({len(found)} runs)" if found else "never"
-    spread = statistics.stdev(fitness) if len(fitness) > 1 else 0.0
+        reached = median_episodes_text(found)
+    spread = fitness_spread(fitness)
     return (
         f"| {algorithm} | {len(rows)} | {statistics.mean(fitness):.1f} ± {spread:.1f} | "
         f"{statistics.mean(row.jumps for row in rows):.1f} | {gaits} of {len(rows)} | "

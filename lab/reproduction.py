@@ -45,7 +45,14 @@ from frog_addon.experiment.statistics import (
     median_difference_batch,
 )
 from frog_addon.sim.metrics import GAIT_JUMPS
-from lab.algorithm_comparison import GAIT_FITNESS_M, episodes_to, write_table
+from lab.algorithm_comparison import (
+    GAIT_FITNESS_M,
+    episodes_to,
+    fitness_spread,
+    gait_runs,
+    median_episodes_text,
+    write_table,
+)
 
 COLUMNS = (
     "algorithm", "mode", "seed", "generations", "episodes", "cumulative_distance_m",
@@ -92,7 +99,7 @@ def mode_line(algorithm: str, mode: str, runs: list, level: float | None,
     run's root turns."""
     rows = [row for row, _ in runs]
     fitness = [row.cumulative_distance_m for row in rows]
-    gaits = sum(row.jumps >= GAIT_JUMPS for row in rows)
+    gaits = gait_runs(rows)
     if level is None:
         reached = "n/a (not the shipped frog's episode)"
     elif not level_separates(runs, level):
@@ -100,8 +107,8 @@ def mode_line(algorithm: str, mode: str, runs: list, level: float | None,
     else:
         found = [count for _, history in runs
                  if (count := episodes_to(history, level)) is not None]
-        reached = f"{statistics.median(found):,.0f} ({len(found)} runs)" if found else "never"
-    spread = statistics.stdev(fitness) if len(fitness) > 1 else 0.0
+        reached = median_episodes_text(found)
+    spread = fitness_spread(fitness)
     return (
         f"| {algorithm} | {mode} | {len(rows)} | {statistics.median(fitness):.1f} | "
         f"{statistics.mean(fitness):.1f} ± {spread:.1f} | "
@@ -113,7 +120,7 @@ def mode_line(algorithm: str, mode: str, runs: list, level: float | None,
 
 def gait_counts(runs: list) -> tuple[int, int]:
     """(with the gait, without) of runs."""
-    gaits = sum(row.jumps >= GAIT_JUMPS for row, _ in runs)
+    gaits = gait_runs(row for row, _ in runs)
     return gaits, len(runs) - gaits
 
 

@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import logging
 import os
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -164,7 +165,7 @@ def default_thread_count() -> int:
         return os.cpu_count() or 1
 
 
-class Evaluator:
+class Evaluator(ABC):
     """What EvolutionRun asks of the evaluator a backend makes (BatchEvaluator
     here, ray_backend.RayEvaluator, warp_backend.WarpEvaluator): the networks'
     shape for a hidden layer's size, and a generation's fitnesses. A subclass
@@ -188,8 +189,9 @@ class Evaluator:
         return self._evaluate(genomes, genomes.shape[1] if n_hidden is None else n_hidden,
                               should_stop)
 
+    @abstractmethod
     def _evaluate(self, genomes: np.ndarray, n_hidden: int, should_stop) -> EvaluationResult | None:
-        raise NotImplementedError
+        """The backend's evaluation of float64 genomes of n_hidden hidden neurons."""
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """Spatial tendons through sites as `VirtualMuscle`s, their wrapping
 cylinders on a hinge's axis as `WrapCylinder`s; a skeleton-mode add-on
 file's muscles from their named sites (it holds no tendons). K and B are
-the presets' rule, U a placeholder until the actuators give it.
+the presets' rule; U is DEFAULT_MAX_FORCE_N until the file's actuator
+gives it (actuators.py), and the report names every muscle left at it.
 """
 
 from __future__ import annotations
