@@ -1,11 +1,15 @@
 """The paper's question over many seeds: skeleton against muscle control, for
-each algorithm, from `compare` reports of both modes (one report per
-algorithm, the same budget in episodes):
+each algorithm, from `compare` reports (the same budget in episodes):
 
     python -m frog_addon compare --seeds 20 --generations 100 --out reports/esp20
     python -m frog_addon compare --algorithm cosyne --seeds 10 --generations 167 \\
         --out reports/cosyne10
     python -m lab.reproduction reports/esp20 reports/cosyne10 --out docs/results/paper20
+
+An algorithm's runs may come from several reports, of one mode or both, made
+with the same settings but for their seeds and modes (more seeds of one mode,
+run later: `compare --mode muscle --seed-list 11,12,...`); a run given twice
+is an error.
 
 writes OUT/table.csv (one row per finished run: algorithm, mode, seed, final
 fitness, forward distance, jumps, the gait, the torso's turns (root_turns),
@@ -28,6 +32,7 @@ row says so instead of a number.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import sys
 from pathlib import Path
@@ -74,12 +79,9 @@ def root_turns(quaternions_wxyz) -> float:
 
 def load(folder: Path):
     """(settings, [(RunRow, history)], missing, {(mode, seed): root turns}) of
-    one report of both modes."""
+    one report."""
     document = read_compare_file(folder / COMPARE_FILE)
     settings = CompareSettings.from_json(document["settings"])
-    if set(settings.modes) != set(MODES):
-        raise CompareError(f"{folder}: made with modes {list(settings.modes)}; "
-                           "give reports of both modes (compare without --mode)")
     rows, histories, trajectories, missing = Comparison(
         folder, settings, log=lambda _: None).collect()
     turns = {key: root_turns(trajectory.body_quaternion_wxyz[:, 0])
@@ -164,33 +166,44 @@ def table_row(algorithm: str, level: float | None, row, history, turns: float) -
     }  # fmt: skip
 
 
+def budget(settings: CompareSettings) -> CompareSettings:
+    """What the reports of one algorithm must share: all but seeds and modes."""
+    return dataclasses.replace(settings, seeds=(1,), modes=MODES)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("reports", type=Path, nargs="+", help="compare folders of both modes")
+    parser.add_argument("reports", type=Path, nargs="+", help="compare folders")
     parser.add_argument("--out", type=Path, required=True, help="where table.csv goes")
     parser.add_argument("--gait-level", type=float, default=GAIT_FITNESS_M,
                         help=f"the gait's fitness level in m (default {GAIT_FITNESS_M:g})")
     arguments = parser.parse_args(argv)
 
     table, runs = [], {}  # runs: {algorithm: {mode: [(RunRow, history)]}}
-    levels, turns = {}, {}  # turns: {algorithm: {(mode, seed): root turns}}
+    levels, turns, budgets = {}, {}, {}  # turns: {algorithm: {(mode, seed): root turns}}
     for folder in arguments.reports:
         try:
             settings, finished, missing, run_turns = load(folder)
         except CompareError as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
-        if settings.algorithm in runs:
-            print(f"error: {folder}: a second {settings.algorithm} report; give one report "
-                  "per algorithm", file=sys.stderr)
+        algorithm = settings.algorithm
+        if budgets.setdefault(algorithm, budget(settings)) != budget(settings):
+            print(f"error: {folder}: its {algorithm} runs were made with other settings than "
+                  f"the first {algorithm} report's; give reports of one budget", file=sys.stderr)
+            return 2
+        known = turns.setdefault(algorithm, {})
+        if twice := sorted(set(known) & set(run_turns)):
+            print(f"error: {folder}: {algorithm} {twice[0][0]} seed {twice[0][1]} is in an "
+                  "earlier report too; give each run once", file=sys.stderr)
             return 2
         if missing:
             print(f"{folder}: not finished, left out: {', '.join(missing)}", file=sys.stderr)
         # the level is the shipped frog's over its 200-step episode
         shipped = (settings.preset, settings.episode_steps) == ("paper", None)
-        level = levels[settings.algorithm] = arguments.gait_level if shipped else None
-        by_mode = runs[settings.algorithm] = {mode: [] for mode in MODES}
-        turns[settings.algorithm] = run_turns
+        level = levels[algorithm] = arguments.gait_level if shipped else None
+        by_mode = runs.setdefault(algorithm, {mode: [] for mode in MODES})
+        known.update(run_turns)
         for row, history in finished:
             by_mode[row.mode].append((row, history))
             table.append(table_row(settings.algorithm, level, row, history,

@@ -1,5 +1,6 @@
-"""lab/reproduction.py: reports of both modes, one per algorithm, become one
-table and the statistics' tables; other reports are refused with an error."""
+"""lab/reproduction.py: compare reports become one table and the statistics'
+tables; an algorithm's runs may come from several reports of one budget; a run
+given twice or another budget is refused with an error."""
 
 import csv
 
@@ -76,15 +77,31 @@ def test_the_episodes_to_the_gait_are_read_only_where_the_level_separates_the_ga
                                                     [gait, low_without_gait], 880.0, [0.0, 0.0])
 
 
-def test_a_report_of_one_mode_a_second_report_of_an_algorithm_or_none_is_an_error(
+def test_more_seeds_of_one_mode_from_a_later_report_join_their_algorithms_runs(
     reports, tmp_path, capsys
 ):
-    muscle = tmp_path / "muscle"
-    assert cli.main(["compare", *TINY, *ESP_TINY, "--mode", "muscle", "--out", str(muscle)]) == 0
+    more = tmp_path / "more-muscle"
+    assert cli.main(["compare", *TINY, *ESP_TINY, "--mode", "muscle", "--seed-list", "3",
+                     "--out", str(more)]) == 0
+    capsys.readouterr()
+    out = tmp_path / "out"
+    assert reproduction.main([str(reports / "esp"), str(more), "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "table.csv").open()))
+    assert [(row["mode"], row["seed"]) for row in rows] == [
+        ("skeleton", "1"), ("muscle", "1"), ("skeleton", "2"), ("muscle", "2"), ("muscle", "3")]
+    printed = capsys.readouterr().out
+    assert "| esp | muscle | 3 |" in printed and "| esp | skeleton | 2 |" in printed
+    assert "| esp | 3 + 2 |" in printed
+
+
+def test_a_run_given_twice_another_budget_or_no_report_is_an_error(reports, tmp_path, capsys):
+    longer = tmp_path / "longer"
+    assert cli.main(["compare", *TINY[:2], "--generations", "3", *TINY[4:], *ESP_TINY,
+                     "--mode", "muscle", "--seed-list", "3", "--out", str(longer)]) == 0
     capsys.readouterr()
     for arguments, message in (
-        ([str(muscle)], "give reports of both modes"),
-        ([str(reports / "esp"), str(reports / "esp")], "a second esp report"),
+        ([str(reports / "esp"), str(reports / "esp")], "esp muscle seed 1 is in an earlier"),
+        ([str(reports / "esp"), str(longer)], "made with other settings"),
         ([str(tmp_path / "nothing")], "compare.json: missing"),
     ):
         out = tmp_path / "out"
