@@ -202,31 +202,40 @@ def vector_text(values) -> str:
                            for v in values) + ")"
 
 
+def at_most_text(limit: float) -> str:
+    """`limit` rounded down to 3 significant digits: a value typed back from
+    the message is within the limit (rounding to nearest could exceed it)."""
+    unit = 10.0 ** (math.floor(math.log10(limit)) - 2)
+    return f"{math.floor(limit / unit) * unit:.3g}"
+
+
 def check_strength(spec, problems):
     """Forces against the creature's weight (m g, `creature_weight_n`): a
     warning for a muscle stronger than any animal's (MAX_MUSCLE_BODY_WEIGHTS),
     an error where the simulation cannot stay stable (UNSTABLE_MUSCLE_BODY_WEIGHTS,
-    measured: docs/model.md, "Plausible strength")."""
+    measured: docs/model.md, "Plausible strength"). A force equal to a limit is
+    within it (compared as forces, not as a rounded ratio)."""
     weight = creature_weight_n(spec)
     if not (math.isfinite(weight) and weight > 0):
         return
+    plausible = MAX_MUSCLE_BODY_WEIGHTS * weight
     for muscle in spec.muscles:
         for value, label in ((muscle.max_force_n, "U (maximum force)"),
                              (muscle.max_pull_n, "its maximum pull")):
             if value is None or not (finite([value]) and value > 0):
                 continue
             ratio = value / weight
-            if ratio > UNSTABLE_MUSCLE_BODY_WEIGHTS:
+            if value > UNSTABLE_MUSCLE_BODY_WEIGHTS * weight:
                 problems.append(Problem(
                     "muscle", muscle.name,
                     f"{label} {number_text(value)} N is {ratio:.3g} times the creature's weight"
                     f" ({weight:.3g} N), outside the range the simulation stays stable in"
                     f" (at most {UNSTABLE_MUSCLE_BODY_WEIGHTS:g} times); make it at most"
-                    f" {MAX_MUSCLE_BODY_WEIGHTS * weight:.3g} N"))
-            elif ratio > MAX_MUSCLE_BODY_WEIGHTS:
+                    f" {at_most_text(plausible)} N"))
+            elif value > plausible:
                 problems.append(Problem(
                     "muscle", muscle.name,
                     f"{label} {number_text(value)} N is {ratio:.3g} times the creature's weight"
                     f" ({weight:.3g} N), outside what any animal's muscle reaches"
                     f" (at most {MAX_MUSCLE_BODY_WEIGHTS:g} times); make it at most"
-                    f" {MAX_MUSCLE_BODY_WEIGHTS * weight:.3g} N", severity="warning"))
+                    f" {at_most_text(plausible)} N", severity="warning"))

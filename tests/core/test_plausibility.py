@@ -98,6 +98,20 @@ def test_muscle_forces_are_measured_against_the_creatures_weight():
         assert [p.severity for p in found] == ([severity] if severity else [])
         if found:
             assert found[0].element == muscle.name and "make it at most" in found[0].message
+    # the limit itself is plausible, and the value the message suggests, typed back, is too
+    for heavier in (1.0, 1.9188, 3.7, 19.2):  # weights whose limit / weight rounds up
+        spec = paper_frog()
+        spec.bodies[0] = dataclasses.replace(
+            spec.bodies[0], mass_kg=(spec.bodies[0].mass_kg or 0.1) * heavier)
+        limit = MAX_MUSCLE_BODY_WEIGHTS * creature_weight_n(spec)
+        spec.muscles[0] = dataclasses.replace(muscle, max_force_n=limit)
+        assert not [p for p in validate(spec) if "creature's weight" in p.message]
+        spec.muscles[0] = dataclasses.replace(muscle, max_force_n=limit * 1.01)
+        (found,) = [p for p in validate(spec) if "creature's weight" in p.message]
+        suggested = float(found.message.rsplit("make it at most ", 1)[1].split(" N")[0])
+        assert 0.99 * limit <= suggested <= limit
+        spec.muscles[0] = dataclasses.replace(muscle, max_force_n=suggested)
+        assert not [p for p in validate(spec) if "creature's weight" in p.message]
     # the same U on a creature ten times lighter is ten times stronger
     spec = paper_frog()
     spec.muscles[0] = dataclasses.replace(muscle, max_force_n=0.5 * UNSTABLE_MUSCLE_BODY_WEIGHTS
