@@ -52,6 +52,7 @@ from ..evolve.run_folder import (
 from ..evolve.run_settings import RunSettings
 from ..model import files
 from ..model.spec import FrogSpec, spec_to_json
+from ..optimize.algorithms import ALGORITHM_NAMES
 from ..sim.metrics import JumpRule
 from ..sim.old_folders import evolved_with_other_physics
 from ..sim.physics_options import describe_joint_limits, joint_limits, substeps
@@ -440,7 +441,8 @@ class Comparison:
         files.write_text(self.folder / "table.csv", table_csv(rows))
         best_runs = self._copy_best(rows)
         if rows:
-            plot_fitness_curves(histories, self.folder / "fitness_curves.png")
+            plot_fitness_curves(histories, self.folder / "fitness_curves.png",
+                                ALGORITHM_NAMES[self.settings.algorithm])
             plot_head_trajectories(trajectories, rows, self.folder / "head_trajectories.png")
             written += [self.folder / "fitness_curves.png", self.folder / "head_trajectories.png"]
         invocations = read_compare_file(self.folder / COMPARE_FILE)["invocations"]

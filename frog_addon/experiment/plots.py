@@ -37,9 +37,10 @@ def import_pyplot():
     return pyplot
 
 
-def plot_fitness_curves(histories: dict, path: Path) -> None:
+def plot_fitness_curves(histories: dict, path: Path, algorithm: str) -> None:
     """Two panels: best-so-far and generation-mean fitness per generation; per
-    mode the mean over seeds, the min-max range shaded."""
+    mode the mean over seeds, the min-max range shaded; `algorithm`, the name
+    of the one that evolved them ("ESP"), in the title."""
     pyplot = import_pyplot()
     figure, axes = pyplot.subplots(1, 2, figsize=(11, 4.2), sharey=False)
     for mode in MODES:
@@ -71,11 +72,11 @@ def plot_fitness_curves(histories: dict, path: Path) -> None:
             axis.set_ylabel("summed head-to-light distance (m)")
             axis.grid(alpha=0.3)
     axes[0].legend()
-    figure.suptitle(
-        "ESP fitness (lower is better): mean over seeds (line), min-max over seeds (shaded)"
-    )
+    title = (f"{algorithm} fitness (lower is better): mean over seeds (line), "
+             "min-max over seeds (shaded)")
+    figure.suptitle(title)
     figure.tight_layout()
-    save_figure(figure, path, pyplot)
+    save_figure(figure, path, pyplot, title)
 
 
 def plot_head_trajectories(trajectories: dict, rows: list[RunRow], path: Path) -> None:
@@ -119,10 +120,12 @@ def plot_head_trajectories(trajectories: dict, rows: list[RunRow], path: Path) -
     save_figure(figure, path, pyplot)
 
 
-def save_figure(figure, path: Path, pyplot) -> None:
-    """Write `figure` atomically (files.py), in the format its suffix names, and close it."""
+def save_figure(figure, path: Path, pyplot, title: str | None = None) -> None:
+    """Write `figure` atomically (files.py), in the format its suffix names, and
+    close it; `title` also goes into the file's metadata."""
     image = io.BytesIO()
-    figure.savefig(image, format=Path(path).suffix.lstrip(".") or "png", dpi=110)
+    figure.savefig(image, format=Path(path).suffix.lstrip(".") or "png", dpi=110,
+                   metadata={"Title": title} if title else None)
     pyplot.close(figure)
     files.make_parent_folder(path)
     files.write_bytes(path, image.getvalue())

@@ -207,7 +207,7 @@ def test_plots_without_matplotlib_name_the_install_command(tmp_path, monkeypatch
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(CompareError, match="pip install matplotlib"):
-        plots.plot_fitness_curves({}, tmp_path / "x.png")
+        plots.plot_fitness_curves({}, tmp_path / "x.png", "ESP")
 
 
 def test_report_only_evolves_nothing_and_reports_what_is_finished(tmp_path):
@@ -232,6 +232,20 @@ def test_the_algorithm_reaches_every_run_and_the_command_line():
     # a report folder from before the algorithms reads as ESP
     old = {k: v for k, v in CompareSettings(seeds=(1,)).to_json().items() if k != "algorithm"}
     assert CompareSettings.from_json(old) == CompareSettings(seeds=(1,))
+
+
+def test_the_fitness_figure_names_the_algorithm_that_evolved_the_runs(tmp_path):
+    from PIL import Image
+
+    for algorithm, name in (("cosyne", "CoSyNE"), ("esp", "ESP")):
+        settings = CompareSettings(
+            seeds=(1,), generations=1, n_hidden=3, subpop_size=4, trials_per_neuron=2,
+            episode_steps=10, modes=("skeleton",), algorithm=algorithm,
+        )  # fmt: skip
+        folder = tmp_path / algorithm
+        Comparison(folder, settings, nthread=1, log=lambda _: None).run()
+        with Image.open(folder / "fitness_curves.png") as image:
+            assert image.text["Title"].startswith(f"{name} fitness (lower is better)")
 
 
 def test_a_preset_is_compared_by_name_and_a_run_of_another_preset_refused(tmp_path, capsys):
