@@ -47,6 +47,7 @@ import numpy as np
 
 from ..model import files
 from ..model.spec import FrogSpec, save_spec
+from ..optimize.algorithms import ALGORITHM_NAMES, algorithm_of
 from ..sim.trajectory import Trajectory, load_trajectory, replay, save_trajectory
 from .history import history_entry, unstable_model_message
 from .resources import ResourceError, check_resources
@@ -197,6 +198,13 @@ class EvolutionRun:
         folder = Path(folder)
         settings, spec = read_run_folder(folder)
         checkpoint = load_checkpoint(folder)
+        saved_algorithm = algorithm_of(checkpoint.optimizer)
+        if saved_algorithm != settings.algorithm:  # never go on under another name
+            raise RunFolderError(
+                f"{folder / CHECKPOINT_FILE}: holds {ALGORITHM_NAMES[saved_algorithm]}'s state, "
+                f"but {folder / RUN_FILE} says the run is {ALGORITHM_NAMES[settings.algorithm]}'s;"
+                " restore the run's files, or start a new run"
+            )
         if generations is not None and generations != settings.generations:
             settings = replace(settings, generations=generations)
         try:

@@ -38,6 +38,16 @@ def _cmaes():
     return cmaes
 
 
+def algorithm_of(optimizer) -> str:
+    """The ALGORITHMS name of an optimizer that make_optimizer or
+    optimizer_from_state_dict made."""
+    if isinstance(optimizer, Esp):
+        return "esp"
+    if isinstance(optimizer, Cosyne):
+        return "cosyne"
+    return "cmaes"  # cmaes.Cmaes, the only other (its module is imported only for it)
+
+
 def make_optimizer(algorithm: str, n_hidden: int, genome_length: int, seed: int, **esp_options):
     """A new optimizer; esp_options (subpop_size, ...) are EspSettings fields
     and apply to ESP only, the others use their published defaults."""

@@ -182,3 +182,15 @@ def test_a_d344828_run_keeps_mujocos_joint_limits_which_its_model_xml_records(tm
     assert spec.environment.joint_limits == MUJOCO_JOINT_LIMITS
     built = build_model(spec, settings.mode).xml
     assert mjcf_differences((folder / "model.xml").read_text(encoding="utf-8"), built) == []
+
+
+def test_a_run_json_naming_another_algorithm_than_its_checkpoint_is_refused(tmp_path, capsys):
+    folder = copied("run", tmp_path)
+    run = json.loads((folder / "run.json").read_text())
+    run["settings"]["algorithm"] = "cosyne"  # version 1: no checksum tells the edit
+    (folder / "run.json").write_text(json.dumps(run, indent=2))
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert main(["evolve", "--resume", str(folder), "--generations", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "holds ESP's state, but" in err and "says the run is CoSyNE's" in err, err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
